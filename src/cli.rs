@@ -1,0 +1,24 @@
+//! Command-line interface: argument definitions and dispatch to the library.
+//!
+//! Exit codes: 0 success, 1 a run failed, 2 bad input (arguments or files).
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Digital twin of a gravity-offload test rig for legged robots.
+#[derive(Debug, Parser)]
+#[command(name = "offload-twin", version, about)]
+pub struct Cli {
+    /// The subcommand to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {}
+
+/// Run a parsed command line and return the process exit code.
+pub fn run(cli: Cli) -> ExitCode {
+    match cli.command {}
+}

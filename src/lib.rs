@@ -1,0 +1,4 @@
+//! offload-twin: the coupled rig + robot simulation, scenarios and the command
+//! line behind the `offload-twin` binary.
+
+pub mod cli;
