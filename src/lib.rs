@@ -2,3 +2,4 @@
 //! line behind the `offload-twin` binary.
 
 pub mod cli;
+pub mod calibrate;
