@@ -16,9 +16,14 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Validate a scenario and print it fully resolved, as TOML.
+    Check(crate::check_cmd::CheckArgs),
+}
 
 /// Run a parsed command line and return the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
-    match cli.command {}
+    match cli.command {
+        Command::Check(args) => crate::check_cmd::run(&args),
+    }
 }

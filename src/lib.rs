@@ -3,3 +3,5 @@
 
 pub mod cli;
 pub mod calibrate;
+pub mod scenario;
+pub mod check_cmd;

@@ -1,0 +1,54 @@
+//! `offload-twin check FILE [--set PATH=VALUE]...`: validate a scenario and
+//! print it fully resolved, every default written out, as TOML.
+//!
+//! Exit code 0 when the scenario is valid, 2 (bad input) with the errors on
+//! standard error when it is not.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::scenario::{OverrideArgs, Scenario};
+
+/// Arguments of `check`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CheckArgs {
+    /// The scenario file, or the name of a built-in scenario
+    /// (e.g. `magnecko-moon-rig-walk`).
+    pub file: PathBuf,
+    /// Field overrides.
+    #[command(flatten)]
+    pub overrides: OverrideArgs,
+}
+
+/// The text `check` prints for a valid scenario: a comment naming the
+/// source, then the resolved scenario as TOML.
+pub fn resolved_text(args: &CheckArgs) -> anyhow::Result<String> {
+    let scenario = Scenario::open(Some(&args.file), &args.overrides.set)?;
+    let mut text = format!(
+        "# Scenario `{}` from {}, resolved: every default filled in.\n",
+        scenario.name,
+        args.file.display()
+    );
+    for set in &args.overrides.set {
+        text.push_str(&format!("# with --set {set}\n"));
+    }
+    text.push('\n');
+    text.push_str(&scenario.to_toml_string()?);
+    Ok(text)
+}
+
+/// Run `check`: print the resolved scenario, or the errors and exit 2.
+pub fn run(args: &CheckArgs) -> ExitCode {
+    match resolved_text(args) {
+        Ok(text) => {
+            // A closed pipe (`check … | head`) is not an error of the scenario.
+            let _ = std::io::stdout().write_all(text.as_bytes());
+            ExitCode::SUCCESS
+        }
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::from(2)
+        }
+    }
+}

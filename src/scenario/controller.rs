@@ -1,0 +1,209 @@
+//! `[controller]`: which controller drives the joints, at what rate, and how
+//! its joint targets become torques.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::validate::Checker;
+
+/// The controllers a scenario can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// Built-in walking gait that tracks the velocity commands.
+    #[default]
+    Walk,
+    /// Built-in base-pose controller that tracks height, pitch and yaw rate.
+    Pose,
+    /// Holds the joints at their default pose.
+    Hold,
+    /// A learned policy loaded from `[controller.policy] path`.
+    Policy,
+}
+
+/// How a joint target becomes a torque.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActuatorMode {
+    /// The PD law is part of the physics step (a rapier joint motor), so it
+    /// stays stable at high gains.
+    #[default]
+    Implicit,
+    /// The PD torque τ = kp (q* − q) − kd q̇ is computed from the state at the
+    /// start of the step and applied as a torque, as a motor driver does.
+    Explicit,
+}
+
+/// `[controller.policy]`: a learned policy. Extended by the controllers.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PolicyParams {
+    /// The ONNX file. Required with `kind = "policy"`, and it must exist.
+    /// Relative paths are relative to the scenario file's folder (to the
+    /// current folder when given with `--set`); after loading it is absolute.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<PathBuf>,
+}
+
+/// Highest control rate accepted, Hz.
+pub const MAX_POLICY_RATE_HZ: f64 = 1000.0;
+
+/// `[controller]`: the controller and its joint-level PD loop.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerParams {
+    /// Which controller. Default `walk`.
+    pub kind: ControllerKind,
+    /// Rate at which the controller sets new joint targets, Hz. Default 50
+    /// (paper, MDP: actions at 50 Hz). Allowed range (0, 1000], and
+    /// 1 / (rate · `sim.dt_s`) must be a whole number of physics steps.
+    pub policy_rate_hz: f64,
+    /// σ_a in q* = σ_a·a + q_def, rad per unit action. Default 0.3 (paper,
+    /// MDP). Allowed range (0, 2].
+    pub action_scale: f64,
+    /// How the PD law is applied. Default `implicit`.
+    pub actuator: ActuatorMode,
+    /// PD stiffness of every joint, N·m/rad. Default 30 (*estimate*: the
+    /// paper does not give its gains; 30 N·m/rad holds a 15.65 kg quadruped
+    /// with 0.5 m legs at Earth gravity within about 0.1 rad). Allowed range
+    /// [0, 10000].
+    pub kp_nm_per_rad: f64,
+    /// PD damping of every joint, N·m·s/rad. Default 1 (*estimate*, about 0.1
+    /// of critical for the legs' inertia at kp = 30). Allowed range [0, 1000].
+    pub kd_nms_per_rad: f64,
+    /// Feed the legs' gravity torques g(q) forward to the joints. Default
+    /// true (paper, MDP). In mode `rig` they are computed at Earth gravity,
+    /// since the rig offloads only the base.
+    pub leg_gravity_compensation: bool,
+    /// The policy, for `kind = "policy"`.
+    pub policy: PolicyParams,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        ControllerParams {
+            kind: ControllerKind::Walk,
+            policy_rate_hz: 50.0,
+            action_scale: 0.3,
+            actuator: ActuatorMode::Implicit,
+            kp_nm_per_rad: 30.0,
+            kd_nms_per_rad: 1.0,
+            leg_gravity_compensation: true,
+            policy: PolicyParams::default(),
+        }
+    }
+}
+
+impl ControllerParams {
+    /// Physics steps per control step for a physics step of `dt_s`, when
+    /// 1 / (rate · dt) is a whole number (within 1e-6); `None` otherwise.
+    pub fn steps_per_control(&self, dt_s: f64) -> Option<u32> {
+        let ratio = 1.0 / (self.policy_rate_hz * dt_s);
+        let whole = ratio.round();
+        if ratio.is_finite()
+            && whole >= 1.0
+            && whole <= u32::MAX as f64
+            && (ratio - whole).abs() < 1e-6
+        {
+            Some(whole as u32)
+        } else {
+            None
+        }
+    }
+
+    /// Join a relative policy path to `base_dir`.
+    pub(crate) fn resolve(&mut self, base_dir: &Path) {
+        if let Some(path) = &self.policy.path {
+            let joined = base_dir.join(path);
+            self.policy.path = Some(std::path::absolute(&joined).unwrap_or(joined));
+        }
+    }
+
+    pub(crate) fn check(&self, c: &mut Checker, dt_s: f64) {
+        c.open_closed(
+            "controller.policy_rate_hz",
+            self.policy_rate_hz,
+            0.0,
+            MAX_POLICY_RATE_HZ,
+            "Hz",
+        );
+        // Only meaningful once both the rate and the step are in range; an
+        // out-of-range step is reported by `[sim]` alone.
+        let dt_valid = (super::sim::MIN_DT_S..=super::sim::MAX_DT_S).contains(&dt_s);
+        if self.policy_rate_hz > 0.0
+            && self.policy_rate_hz <= MAX_POLICY_RATE_HZ
+            && dt_valid
+            && self.steps_per_control(dt_s).is_none()
+        {
+            c.push(
+                "controller.policy_rate_hz",
+                format!(
+                    "value {} Hz is not a whole number of physics steps of sim.dt_s = {dt_s} s \
+                     (1 / (rate · dt) = {}); choose a rate that divides 1 / dt",
+                    self.policy_rate_hz,
+                    1.0 / (self.policy_rate_hz * dt_s)
+                ),
+            );
+        }
+        c.open_closed(
+            "controller.action_scale",
+            self.action_scale,
+            0.0,
+            2.0,
+            "rad",
+        );
+        c.closed(
+            "controller.kp_nm_per_rad",
+            self.kp_nm_per_rad,
+            0.0,
+            1e4,
+            "N·m/rad",
+        );
+        c.closed(
+            "controller.kd_nms_per_rad",
+            self.kd_nms_per_rad,
+            0.0,
+            1e3,
+            "N·m·s/rad",
+        );
+        match (&self.policy.path, self.kind) {
+            (None, ControllerKind::Policy) => c.push(
+                "controller.policy.path",
+                "`kind = \"policy\"` needs the ONNX file in `[controller.policy] path`",
+            ),
+            (Some(path), ControllerKind::Policy) if !path.is_file() => c.push(
+                "controller.policy.path",
+                format!("no policy file at {}", path.display()),
+            ),
+            _ => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_rate_gives_ten_steps_at_two_ms() {
+        let params = ControllerParams::default();
+        assert_eq!(params.steps_per_control(0.002), Some(10));
+        assert_eq!(params.steps_per_control(0.003), None);
+        let mut c = Checker::default();
+        params.check(&mut c, 0.003);
+        assert_eq!(c.violations.len(), 1);
+        assert_eq!(c.violations[0].field, "controller.policy_rate_hz");
+    }
+
+    #[test]
+    fn policy_kind_needs_a_path() {
+        let params = ControllerParams {
+            kind: ControllerKind::Policy,
+            ..Default::default()
+        };
+        let mut c = Checker::default();
+        params.check(&mut c, 0.002);
+        assert_eq!(c.violations[0].field, "controller.policy.path");
+    }
+}

@@ -1,0 +1,268 @@
+//! Scenarios: one TOML file describes a whole run — the environment, the
+//! robot and its modifications, the rig, the controller, the command
+//! schedule, the stepping and the outputs.
+//!
+//! A scenario is read once, into typed values, and validated there:
+//!
+//! 1. the file is parsed keeping the position of every key;
+//! 2. `--set dotted.path=value` overrides are applied on top;
+//! 3. the result is deserialized, unknown fields rejected with a
+//!    "did you mean";
+//! 4. defaults are resolved (built-in robot, absolute paths, output folder,
+//!    every schedule entry filled);
+//! 5. [`Scenario::validate`] checks every range and the rules between
+//!    fields.
+//!
+//! Every error names the file and line (or the `--set` argument), the dotted
+//! field path, and the allowed range or the expected fields. The fields,
+//! units, defaults and ranges are listed in `docs/scenarios.md`.
+
+mod builtin;
+pub mod command;
+pub mod controller;
+pub mod environment;
+pub mod error;
+pub mod loader;
+pub mod output;
+pub mod robot;
+pub mod sim;
+pub mod validate;
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+pub use builtin::{BUILTIN_SCENARIOS, DEFAULT_SCENARIO};
+pub use command::{BaseCommand, CommandEntry, CommandParams};
+pub use controller::{ActuatorMode, ControllerKind, ControllerParams, PolicyParams};
+pub use environment::{EARTH_GRAVITY_MPS2, Environment, MOON_GRAVITY_MPS2};
+pub use error::{FieldError, FieldErrors, Location, ScenarioError, Violation};
+pub use output::OutputParams;
+pub use robot::{Ballast, BuiltinRobot, RobotModel, RobotParams};
+pub use sim::{Articulation, SimParams};
+
+use loader::{FieldPath, Source};
+use validate::Checker;
+
+/// A whole run, as read from a scenario file and validated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Name of the scenario, used for the default output folder. Default:
+    /// the file name without `.toml`.
+    pub name: String,
+    /// One line saying what the scenario is for. Default empty.
+    pub description: String,
+    /// `[environment]`: gravity, and whether the rig is there.
+    pub environment: Environment,
+    /// `[robot]`: the model and its modifications.
+    pub robot: RobotParams,
+    /// `[rig]`: the offload rig, as defined by the `rig` crate. Used in mode
+    /// `rig` only.
+    pub rig: rig::RigParams,
+    /// `[controller]`: what drives the joints.
+    pub controller: ControllerParams,
+    /// `[command]`: the command schedule.
+    pub command: CommandParams,
+    /// `[sim]`: the stepping.
+    pub sim: SimParams,
+    /// `[output]`: what is written where.
+    pub output: OutputParams,
+    /// `[calibration]`: inputs of `offload-twin calibrate` (see
+    /// `docs/calibration.md`). Not used by runs.
+    pub calibration: crate::calibrate::CalibrationParams,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            name: String::new(),
+            description: String::new(),
+            environment: Environment::default(),
+            robot: RobotParams::default(),
+            rig: rig::RigParams::default(),
+            controller: ControllerParams::default(),
+            command: CommandParams::default(),
+            sim: SimParams::default(),
+            output: OutputParams::default(),
+            calibration: crate::calibrate::CalibrationParams::default(),
+        }
+    }
+}
+
+impl Scenario {
+    /// Read and validate the scenario file at `path`, with `--set`
+    /// overrides (`"sim.dt_s=0.001"`) applied on top. Relative paths inside
+    /// the file are relative to the file's folder.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let origin = path.display().to_string();
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let base_dir = path.parent().unwrap_or(Path::new(""));
+        Self::parse(&text, &origin, &name, base_dir, overrides)
+    }
+
+    /// Read and validate scenario text. `origin_name` names it in errors and,
+    /// without its extension, is the default `name`. Relative paths inside
+    /// the text are relative to the current folder.
+    pub fn from_str(
+        text: &str,
+        origin_name: &str,
+        overrides: &[String],
+    ) -> Result<Scenario, ScenarioError> {
+        let name = Path::new(origin_name)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Self::parse(text, origin_name, &name, Path::new(""), overrides)
+    }
+
+    /// A built-in scenario by name (see [`BUILTIN_SCENARIOS`]), e.g.
+    /// `"magnecko-moon-rig-walk"`.
+    pub fn builtin(name: &str) -> Result<Scenario, ScenarioError> {
+        Self::builtin_with_overrides(name, &[])
+    }
+
+    /// A built-in scenario with `--set` overrides applied.
+    pub fn builtin_with_overrides(
+        name: &str,
+        overrides: &[String],
+    ) -> Result<Scenario, ScenarioError> {
+        let text = builtin::text(name)?;
+        let origin = format!("built-in scenario `{name}` (scenarios/{name}.toml)");
+        Self::parse(text, &origin, name, Path::new(""), overrides)
+    }
+
+    /// What a command line's optional `FILE` means: no file gives
+    /// [`DEFAULT_SCENARIO`]; an existing file is loaded; a name that is not a
+    /// file but is a built-in scenario's gives that one.
+    pub fn open(file: Option<&Path>, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+        match file {
+            None => Self::builtin_with_overrides(DEFAULT_SCENARIO, overrides),
+            Some(path) if path.exists() => Self::load(path, overrides),
+            Some(path) => match path.to_str().and_then(builtin::find) {
+                Some(name) => Self::builtin_with_overrides(name, overrides),
+                None => Self::load(path, overrides),
+            },
+        }
+    }
+
+    fn parse(
+        text: &str,
+        origin: &str,
+        default_name: &str,
+        base_dir: &Path,
+        overrides: &[String],
+    ) -> Result<Scenario, ScenarioError> {
+        let source = Source::parse(text, origin, overrides)?;
+        let deserializer = toml_edit::de::Deserializer::from(source.merged.clone());
+        let mut scenario: Scenario = serde_path_to_error::deserialize(deserializer)
+            .map_err(|e| source.deserialize_error(e))?;
+        // Paths given with --set are relative to the current folder.
+        let base_for = |field: &str| -> PathBuf {
+            match FieldPath::parse(field) {
+                Ok(path) if source.overridden(&path) => PathBuf::new(),
+                _ => base_dir.to_owned(),
+            }
+        };
+        scenario.resolve(
+            default_name,
+            &base_for("robot.urdf"),
+            &base_for("controller.policy.path"),
+        );
+        scenario
+            .validate()
+            .map_err(|violations| source.violation_errors(violations))?;
+        Ok(scenario)
+    }
+
+    /// Fill in what the defaults leave open.
+    fn resolve(&mut self, default_name: &str, urdf_base: &Path, policy_base: &Path) {
+        if self.name.is_empty() {
+            self.name = default_name.to_owned();
+        }
+        self.robot.resolve(urdf_base);
+        self.controller.resolve(policy_base);
+        self.command.resolve();
+        self.output.resolve(&self.name);
+    }
+
+    /// Check every range and every rule between fields. The loader calls it;
+    /// code that builds or changes a scenario in memory should call it too.
+    /// Each violation names the dotted field path, the value and what is
+    /// allowed.
+    pub fn validate(&self) -> Result<(), Vec<Violation>> {
+        let mut c = Checker::default();
+        if self.name.trim().is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+        {
+            c.push(
+                "name",
+                format!(
+                    "`{}` is not a usable name; expected letters, digits, `-`, `_` or `.` \
+                     (it names the output folder)",
+                    self.name
+                ),
+            );
+        }
+        self.environment.check(&mut c);
+        self.robot.check(&mut c);
+        if let Err(error) = self.rig.validate() {
+            let (field, message) = match &error {
+                rig::RigError::OutOfRange { field, .. }
+                | rig::RigError::Inconsistent { field, .. } => {
+                    (format!("rig.{field}"), error.to_string())
+                }
+                _ => ("rig".to_owned(), error.to_string()),
+            };
+            c.push(field, message);
+        }
+        self.controller.check(&mut c, self.sim.dt_s);
+        self.command.check(&mut c);
+        self.sim.check(&mut c);
+        self.output.check(&mut c);
+        if c.violations.is_empty() {
+            Ok(())
+        } else {
+            Err(c.violations)
+        }
+    }
+
+    /// The scenario as TOML with every default written out. Loading the
+    /// text again gives the same scenario.
+    pub fn to_toml_string(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string_pretty(self)
+    }
+
+    /// Control period, s: 1 / `controller.policy_rate_hz`.
+    pub fn control_dt_s(&self) -> f64 {
+        1.0 / self.controller.policy_rate_hz
+    }
+
+    /// Physics steps per control step (validated to be whole).
+    pub fn steps_per_control(&self) -> u32 {
+        self.controller
+            .steps_per_control(self.sim.dt_s)
+            .unwrap_or(1)
+    }
+}
+
+/// The `--set PATH=VALUE` arguments, for any command that reads a scenario
+/// (flatten it into the command's arguments with `#[command(flatten)]`).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct OverrideArgs {
+    /// Override a scenario field, e.g. `--set sim.dt_s=0.001` or
+    /// `--set command.schedule[0].vx_mps=0.2` (repeatable; later ones win).
+    /// VALUE is read as TOML, or else as a string.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+}

@@ -1,0 +1,88 @@
+//! `[sim]`: the physics step, the length of the run and its random seed.
+
+use serde::{Deserialize, Serialize};
+
+use super::validate::Checker;
+
+/// Smallest physics step accepted, s.
+pub const MIN_DT_S: f64 = 1e-4;
+/// Largest physics step accepted, s: beyond it contact and the PD loop lose
+/// stability for a robot of Magnecko's size.
+pub const MAX_DT_S: f64 = 0.01;
+/// Longest run accepted, s.
+pub const MAX_DURATION_S: f64 = 600.0;
+
+/// How the robot's joints are simulated in rapier.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Articulation {
+    /// A reduced-coordinate multibody: joints hold exactly.
+    #[default]
+    Multibody,
+    /// Rigid bodies tied by impulse joints: joints are constraints solved
+    /// with the contacts, and may drift slightly.
+    Impulse,
+}
+
+/// `[sim]`: stepping of the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimParams {
+    /// Physics step, s. Default 0.002; allowed range [0.0001, 0.01].
+    pub dt_s: f64,
+    /// Length of the run, s. Default 15 (paper, Results: 15 s experiments);
+    /// allowed range (0, 600].
+    pub duration_s: f64,
+    /// Seed of every random draw in the run (noise, initial perturbations).
+    /// Default 0. The same scenario and seed give the same run.
+    pub seed: u64,
+    /// Joint model. Default `multibody`.
+    pub articulation: Articulation,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams {
+            dt_s: 0.002,
+            duration_s: 15.0,
+            seed: 0,
+            articulation: Articulation::Multibody,
+        }
+    }
+}
+
+impl SimParams {
+    /// Number of physics steps in the run, rounded up.
+    pub fn step_count(&self) -> u64 {
+        (self.duration_s / self.dt_s - 1e-9).ceil().max(0.0) as u64
+    }
+
+    pub(crate) fn check(&self, c: &mut Checker) {
+        c.closed("sim.dt_s", self.dt_s, MIN_DT_S, MAX_DT_S, "s");
+        c.open_closed("sim.duration_s", self.duration_s, 0.0, MAX_DURATION_S, "s");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_run_is_7500_steps() {
+        assert_eq!(SimParams::default().step_count(), 7500);
+    }
+
+    #[test]
+    fn step_outside_range_is_rejected() {
+        for dt_s in [0.0, 5e-5, 0.02, f64::NAN] {
+            let mut c = Checker::default();
+            SimParams {
+                dt_s,
+                ..Default::default()
+            }
+            .check(&mut c);
+            assert_eq!(c.violations.len(), 1, "dt_s = {dt_s}");
+            assert_eq!(c.violations[0].field, "sim.dt_s");
+        }
+    }
+}
