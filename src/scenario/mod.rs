@@ -45,7 +45,7 @@ use loader::{FieldPath, Source};
 use validate::Checker;
 
 /// A whole run, as read from a scenario file and validated.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Scenario {
     /// Name of the scenario, used for the default output folder. Default:
@@ -71,23 +71,6 @@ pub struct Scenario {
     /// `[calibration]`: inputs of `offload-twin calibrate` (see
     /// `docs/calibration.md`). Not used by runs.
     pub calibration: crate::calibrate::CalibrationParams,
-}
-
-impl Default for Scenario {
-    fn default() -> Self {
-        Scenario {
-            name: String::new(),
-            description: String::new(),
-            environment: Environment::default(),
-            robot: RobotParams::default(),
-            rig: rig::RigParams::default(),
-            controller: ControllerParams::default(),
-            command: CommandParams::default(),
-            sim: SimParams::default(),
-            output: OutputParams::default(),
-            calibration: crate::calibrate::CalibrationParams::default(),
-        }
-    }
 }
 
 impl Scenario {
