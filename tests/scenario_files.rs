@@ -295,6 +295,32 @@ fn set_overrides_a_value_and_is_validated_the_same_way() {
         "{error}"
     );
 
+    // A mode switch by --set: the fixed field may stay if it agrees.
+    let ideal = scenario_dir().join("magnecko-moon-ideal-walk.toml");
+    let args = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let switched = Scenario::load(
+        &ideal,
+        &args(&[
+            "environment.mode=rig",
+            "environment.gravity_mps2=9.81",
+            "environment.target_gravity_mps2=1.62",
+        ]),
+    )
+    .expect("valid mode switch");
+    assert_eq!(
+        switched.environment,
+        Environment::Rig {
+            target_gravity_mps2: 1.62
+        }
+    );
+    let error = field_error(Scenario::load(&ideal, &args(&["environment.mode=rig"])));
+    assert_eq!(error.field, "environment");
+    assert!(
+        error.message.contains("`--set environment.mode=rig`"),
+        "{error}"
+    );
+    assert!(error.message.contains("gravity_mps2"), "{error}");
+
     match set(&["sim.dt_s"]) {
         Err(ScenarioError::Override { arg, .. }) => assert_eq!(arg, "sim.dt_s"),
         other => panic!("malformed --set not rejected: {other:?}"),

@@ -130,24 +130,33 @@ struct EnvironmentFile {
 impl TryFrom<EnvironmentFile> for Environment {
     type Error = String;
 
+    /// `gravity_mps2` is the gravity on every link and `target_gravity_mps2`
+    /// the gravity the run stands for, in both modes. Each mode fixes one of
+    /// them (rig: the world has Earth gravity; ideal: the target is the world
+    /// gravity), so the other field may be given only with that value; this
+    /// lets `--set environment.mode=...` switch a file's mode.
     fn try_from(file: EnvironmentFile) -> Result<Self, Self::Error> {
         match file.mode {
             EnvironmentMode::Ideal => {
-                if file.target_gravity_mps2.is_some() {
-                    return Err("`target_gravity_mps2` belongs to mode \"rig\"; \
-                                with mode \"ideal\" set `gravity_mps2` (default 9.81)"
-                        .to_owned());
+                let gravity_mps2 = file.gravity_mps2.unwrap_or(EARTH_GRAVITY_MPS2);
+                match file.target_gravity_mps2 {
+                    Some(target) if target != gravity_mps2 => Err(format!(
+                        "mode \"ideal\" simulates `gravity_mps2` = {gravity_mps2} m/s² itself, \
+                         so `target_gravity_mps2` = {target} contradicts it; \
+                         use mode \"rig\" for a rig that targets {target} m/s²"
+                    )),
+                    _ => Ok(Environment::Ideal { gravity_mps2 }),
                 }
-                Ok(Environment::Ideal {
-                    gravity_mps2: file.gravity_mps2.unwrap_or(EARTH_GRAVITY_MPS2),
-                })
             }
             EnvironmentMode::Rig => {
-                if file.gravity_mps2.is_some() {
-                    return Err("`gravity_mps2` belongs to mode \"ideal\"; mode \"rig\" \
-                                always has Earth gravity (9.81 m/s²) and needs \
-                                `target_gravity_mps2`, allowed range (0, 9.81) m/s²"
-                        .to_owned());
+                if let Some(gravity) = file.gravity_mps2
+                    && gravity != EARTH_GRAVITY_MPS2
+                {
+                    return Err(format!(
+                        "mode \"rig\" always has Earth gravity, 9.81 m/s², on every link, \
+                         so `gravity_mps2` = {gravity} contradicts it; set \
+                         `target_gravity_mps2`, allowed range (0, 9.81) m/s²"
+                    ));
                 }
                 match file.target_gravity_mps2 {
                     Some(target_gravity_mps2) => Ok(Environment::Rig {
@@ -215,17 +224,27 @@ mod tests {
     }
 
     #[test]
-    fn mode_fields_do_not_mix() {
-        let ideal_with_target = EnvironmentFile {
-            mode: EnvironmentMode::Ideal,
-            gravity_mps2: None,
-            target_gravity_mps2: Some(1.62),
+    fn the_other_modes_field_must_agree_with_this_mode() {
+        let file = |mode, gravity_mps2, target_gravity_mps2| EnvironmentFile {
+            mode,
+            gravity_mps2,
+            target_gravity_mps2,
         };
-        assert!(Environment::try_from(ideal_with_target).is_err());
-        let rig_without_target = EnvironmentFile {
-            mode: EnvironmentMode::Rig,
-            ..Default::default()
-        };
-        assert!(Environment::try_from(rig_without_target).is_err());
+        use EnvironmentMode::{Ideal, Rig};
+        // Contradictions.
+        assert!(Environment::try_from(file(Ideal, None, Some(1.62))).is_err());
+        assert!(Environment::try_from(file(Rig, Some(1.62), Some(1.62))).is_err());
+        assert!(Environment::try_from(file(Rig, None, None)).is_err());
+        // Agreements: the rig's world is at 9.81, the ideal target is the world.
+        assert_eq!(
+            Environment::try_from(file(Rig, Some(9.81), Some(1.62))),
+            Ok(Environment::Rig {
+                target_gravity_mps2: 1.62
+            })
+        );
+        assert_eq!(
+            Environment::try_from(file(Ideal, Some(1.62), Some(1.62))),
+            Ok(Environment::Ideal { gravity_mps2: 1.62 })
+        );
     }
 }

@@ -384,8 +384,17 @@ impl<'a> Source<'a> {
             }
             None => raw,
         };
+        let location = self.locate(&path);
+        // A table-level error in the file may come from an override inside
+        // the table (`--set environment.mode=rig`): say so.
+        let mut message = message;
+        if matches!(location, Location::File { .. }) {
+            for o in self.overrides.iter().filter(|o| path.is_prefix_of(&o.path)) {
+                message.push_str(&format!(" (with `--set {}`)", o.arg));
+            }
+        }
         ScenarioError::Invalid(FieldErrors(vec![FieldError {
-            location: self.locate(&path),
+            location,
             field: path.to_string(),
             message,
         }]))
