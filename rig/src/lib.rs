@@ -4,3 +4,20 @@
 //! documented defaults in SI units, validated on construction), a separate
 //! state struct where it has dynamics, and force laws as pure functions that do
 //! not depend on any physics engine.
+//!
+//! The `[rig]` section of a scenario file is [`RigParams`]; its imperfection
+//! switches are [`RigSwitches`]; every failure is a [`RigError`].
+
+pub mod counterweight;
+pub mod error;
+pub mod gantry;
+pub mod guide;
+pub mod off_vertical;
+pub mod params;
+pub mod rope;
+pub mod spring;
+pub mod system;
+
+pub use error::RigError;
+pub use params::{MountParams, OffloadKind, RigParams, RigSwitches};
+pub use system::{Rig, RigEvent, RigOutput};
