@@ -29,17 +29,34 @@ fn paper(sim_model: SimModel) -> CalibrationProblem {
             }],
             ballast_mounts: vec![],
         },
-        spring: SpringSupply { force_per_coil_n: 58.6, installed_coils: 2, allowed_coil_counts: vec![] },
+        spring: SpringSupply {
+            force_per_coil_n: 58.6,
+            installed_coils: 2,
+            allowed_coil_counts: vec![],
+        },
         earth_gravity_mps2: G_E,
         target_gravity_mps2: G_MOON,
         sim_compensation_allowed: true,
         sim_added_mass_max_kg: 3.0,
         sim_model,
         parasitic_mass_kg: 1.5,
-        attachment_region: BaseRect { x_min_m: -0.05, x_max_m: 0.05, y_min_m: -0.05, y_max_m: 0.05 },
+        attachment_region: BaseRect {
+            x_min_m: -0.05,
+            x_max_m: 0.05,
+            y_min_m: -0.05,
+            y_max_m: 0.05,
+        },
         attachment_z_m: 0.05,
-        base_footprint: BaseRect { x_min_m: -0.2, x_max_m: 0.2, y_min_m: -0.15, y_max_m: 0.15 },
-        weights: PlanWeights { inertial_mass_per_kg2: 0.0, ..PlanWeights::default() },
+        base_footprint: BaseRect {
+            x_min_m: -0.2,
+            x_max_m: 0.2,
+            y_min_m: -0.15,
+            y_max_m: 0.15,
+        },
+        weights: PlanWeights {
+            inertial_mass_per_kg2: 0.0,
+            ..PlanWeights::default()
+        },
         net_load_tolerance_n: None,
         com_offset_tolerance_m: None,
     }
@@ -49,7 +66,11 @@ fn paper(sim_model: SimModel) -> CalibrationProblem {
 fn paper_figures_are_reproduced() {
     let r = plan(&paper(SimModel::Original)).expect("valid problem");
     // 15.65 × 8.19 = 128.17 N, the paper's 128.2 N.
-    assert!((r.required_offload_n - 128.2).abs() < 0.05, "{}", r.required_offload_n);
+    assert!(
+        (r.required_offload_n - 128.2).abs() < 0.05,
+        "{}",
+        r.required_offload_n
+    );
     assert!((r.measured_offload_n - 117.2).abs() < 1e-9);
     assert!((r.shortfall_n - 11.0).abs() < 0.05, "{}", r.shortfall_n);
 
@@ -57,7 +78,11 @@ fn paper_figures_are_reproduced() {
     assert_eq!(best.status, QpStatus::Solved);
     assert_eq!(best.removed_parts, vec!["battery".to_string()]);
     // Removing the battery lowers the weight by 0.8 × 9.81 = 7.85 N (paper: 7.9 N).
-    let kept = r.plans.iter().find(|p| p.removed_parts.is_empty()).expect("battery-on plan");
+    let kept = r
+        .plans
+        .iter()
+        .find(|p| p.removed_parts.is_empty())
+        .expect("battery-on plan");
     let battery_drop_n = (kept.rig_mass_kg - best.rig_mass_kg) * G_E;
     assert!((battery_drop_n - 7.9).abs() < 0.06, "{battery_drop_n}");
     // Residual 128.2 − 117.2 − 7.9 = 3.1 N: the rig robot's net load above the
@@ -65,20 +90,36 @@ fn paper_figures_are_reproduced() {
     let residual_n = best.net_vertical_load_n - 15.65 * G_MOON;
     assert!((residual_n - 3.1).abs() < 0.05, "{residual_n}");
     // Net load 14.85 × 9.81 − 117.2 = 28.48 N.
-    assert!((best.net_vertical_load_n - 28.48).abs() < 0.01, "{}", best.net_vertical_load_n);
+    assert!(
+        (best.net_vertical_load_n - 28.48).abs() < 0.01,
+        "{}",
+        best.net_vertical_load_n
+    );
     // +1.9 kg in the lunar sim (3.13 / 1.62 = 1.93 kg) ...
-    assert!((best.sim_added_mass_kg - 1.9).abs() < 0.05, "{}", best.sim_added_mass_kg);
+    assert!(
+        (best.sim_added_mass_kg - 1.9).abs() < 0.05,
+        "{}",
+        best.sim_added_mass_kg
+    );
     // ... and the paper's rounded +1.9 kg matches the rig's net weight within 0.1 N.
     let paper_sim_weight_n = (15.65 + 1.9) * G_MOON;
     assert!((paper_sim_weight_n - best.net_vertical_load_n).abs() < 0.1);
-    assert!(best.net_load_error_n.abs() < 1e-3, "{}", best.net_load_error_n);
+    assert!(
+        best.net_load_error_n.abs() < 1e-3,
+        "{}",
+        best.net_load_error_n
+    );
     // The rope goes to the new CoM.
     assert!(best.com_offset_m < 1e-6);
     // Effective gravity of the rig robot: net load over its mass, 1.918 m/s².
     assert!((best.effective_gravity_mps2 - 28.48 / 14.85).abs() < 1e-3);
     // Inertia differs although weight matches: 14.85 + 1.5 kg against 17.55 kg.
     assert!((best.rig_inertial_mass_kg - 16.35).abs() < 1e-9);
-    assert!((best.sim_inertial_mass_kg - 17.58).abs() < 0.01, "{}", best.sim_inertial_mass_kg);
+    assert!(
+        (best.sim_inertial_mass_kg - 17.58).abs() < 0.01,
+        "{}",
+        best.sim_inertial_mass_kg
+    );
 }
 
 /// Had the sim model lost its battery too, the paper's +1.9 kg would miss the
@@ -86,11 +127,19 @@ fn paper_figures_are_reproduced() {
 #[test]
 fn as_rigged_sim_model_needs_more_added_mass() {
     let r = plan(&paper(SimModel::AsRigged)).expect("valid");
-    let best = r.plans.iter().find(|p| p.removed_parts.len() == 1).expect("battery-off plan");
+    let best = r
+        .plans
+        .iter()
+        .find(|p| p.removed_parts.len() == 1)
+        .expect("battery-off plan");
     let miss_n = best.net_vertical_load_n - (14.85 + 1.9) * G_MOON;
     assert!((miss_n - 1.35).abs() < 0.05, "{miss_n}");
     let want = (14.85 * G_E - 117.2 - 14.85 * G_MOON) / G_MOON;
-    assert!((best.sim_added_mass_kg - want).abs() < 1e-4, "{} vs {want}", best.sim_added_mass_kg);
+    assert!(
+        (best.sim_added_mass_kg - want).abs() < 1e-4,
+        "{} vs {want}",
+        best.sim_added_mass_kg
+    );
 }
 
 /// Without sim compensation the battery-off plan keeps its 3.13 N error:
@@ -120,16 +169,24 @@ fn infeasible_tolerance_reports_status_and_binding_constraint() {
     for pl in &r.plans {
         assert!(pl.status.is_infeasible(), "{:?}", pl.status);
         assert!(
-            pl.binding_constraints.iter().any(|c| c.contains("net-load error ≤ +0.5 N")),
+            pl.binding_constraints
+                .iter()
+                .any(|c| c.contains("net-load error ≤ +0.5 N")),
             "{:?}",
             pl.binding_constraints
         );
         assert!(
-            pl.binding_constraints.iter().any(|c| c.contains("sim added mass")),
+            pl.binding_constraints
+                .iter()
+                .any(|c| c.contains("sim added mass")),
             "{:?}",
             pl.binding_constraints
         );
-        assert!(!pl.binding_constraints.iter().any(|c| c.contains("attachment")));
+        assert!(
+            !pl.binding_constraints
+                .iter()
+                .any(|c| c.contains("attachment"))
+        );
     }
     // Allowing 3 kg in the sim makes it feasible again.
     p.sim_compensation_allowed = true;
@@ -153,8 +210,87 @@ fn ballast_upper_bound_binds_when_springs_are_strong() {
     let r = plan(&p).expect("valid");
     let best = &r.plans[0];
     // Net 15.65·9.81 − 175.8 = −22.3 N < target 25.35 N: more mass always helps.
-    assert!((best.ballast[0].mass_kg - 2.0).abs() < 1e-6, "{:?}", best.ballast);
-    assert!(best.binding_constraints.iter().any(|c| c == "ballast on `belly` ≤ 2"), "{:?}", best.binding_constraints);
+    assert!(
+        (best.ballast[0].mass_kg - 2.0).abs() < 1e-6,
+        "{:?}",
+        best.ballast
+    );
+    assert!(
+        best.binding_constraints
+            .iter()
+            .any(|c| c == "ballast on `belly` ≤ 2"),
+        "{:?}",
+        best.binding_constraints
+    );
     let expect_net = 17.65 * G_E - 175.8;
     assert!((best.net_vertical_load_n - expect_net).abs() < 1e-4);
+}
+
+/// The shipped paper scenario through the robot model, the `[rig]` section
+/// and the command line: the JSON has the documented keys and the paper's plan first.
+#[test]
+fn paper_scenario_via_cli_json() {
+    let exe = env!("CARGO_BIN_EXE_offload-twin");
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper-calibration.toml"
+    );
+    let out = std::process::Command::new(exe)
+        .args(["calibrate", file, "--json"])
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let num = |x: &serde_json::Value| x.as_f64().expect("number");
+    assert!((num(&v["required_offload_n"]) - 128.2).abs() < 0.05);
+    assert!((num(&v["measured_offload_n"]) - 117.2).abs() < 1e-9);
+    let best = &v["plans"][0];
+    for key in [
+        "actions",
+        "net_vertical_load_n",
+        "target_vertical_load_n",
+        "effective_gravity_mps2",
+        "sim_added_mass_kg",
+        "attachment_point_m",
+        "status",
+    ] {
+        assert!(!best[key].is_null(), "missing {key}");
+    }
+    assert_eq!(best["status"], "Solved");
+    assert_eq!(best["removed_parts"][0], "battery");
+    assert!((num(&best["sim_added_mass_kg"]) - 1.9).abs() < 0.05);
+    assert!((num(&best["net_vertical_load_n"]) - num(&best["target_vertical_load_n"])).abs() < 0.1);
+}
+
+/// Nonsense values are bad input: exit code 2 with the field named.
+#[test]
+fn nonsense_values_exit_2() {
+    let exe = env!("CARGO_BIN_EXE_offload-twin");
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper-calibration.toml"
+    );
+    for (set, needle) in [
+        (
+            "calibration.target_gravity_mps2=12.0",
+            "target_gravity_mps2",
+        ),
+        ("calibration.parasitic_mass_kg=-1.0", "parasitic_mass_kg"),
+        (
+            "calibration.attachment_region={x_min_m=-0.5, x_max_m=0.5, y_min_m=-0.01, y_max_m=0.01}",
+            "outside the base",
+        ),
+    ] {
+        let out = std::process::Command::new(exe)
+            .args(["calibrate", file, "--set", set])
+            .output()
+            .expect("runs");
+        assert_eq!(out.status.code(), Some(2), "{set}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{set}: {err}");
+    }
 }

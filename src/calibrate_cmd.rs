@@ -1,0 +1,134 @@
+//! `offload-twin calibrate FILE [--json] [--set PATH=VALUE]...`: plan how to
+//! make the rig emulate the scenario's target gravity (see
+//! [`crate::calibrate::plan`]).
+//!
+//! Exit codes: 0 when at least one plan solved, 1 when none did (each plan's
+//! status and binding constraints are still printed), 2 for bad input.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+
+use crate::calibrate::{self, CalibrationReport};
+use crate::scenario::{OverrideArgs, RobotModel as ScenarioRobot, Scenario};
+
+/// Arguments of `calibrate`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CalibrateArgs {
+    /// The scenario file (its `[robot]`, `[rig]` and `[calibration]`
+    /// sections are used), or the name of a built-in scenario.
+    pub file: PathBuf,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Field overrides.
+    #[command(flatten)]
+    pub overrides: OverrideArgs,
+}
+
+/// Load the scenario, build the robot model and plan. Errors are bad input.
+pub fn report(args: &CalibrateArgs) -> anyhow::Result<CalibrationReport> {
+    let scenario = Scenario::open(Some(&args.file), &args.overrides.set)?;
+    let model = match scenario.robot.model() {
+        ScenarioRobot::Builtin(_) => robot::magnecko::model(),
+        ScenarioRobot::Urdf(path) => {
+            robot::urdf::load_urdf_file(path)
+                .with_context(|| format!("loading robot URDF {}", path.display()))?
+                .model
+        }
+    };
+    let problem = calibrate::problem_from_parts(
+        &model,
+        &scenario.rig,
+        &scenario.calibration,
+        scenario.environment.target_gravity_mps2(),
+    )?;
+    Ok(calibrate::plan::plan(&problem)?)
+}
+
+/// The report as text.
+pub fn text(r: &CalibrationReport) -> String {
+    let mut s = format!(
+        "robot {:.3} kg, g_E {:.2} → target {:.2} m/s²\n\
+         required offload  {:8.2} N  (m·(g_E − g_t))\n\
+         measured offload  {:8.2} N\n\
+         shortfall         {:8.2} N\n\
+         sim model: {:?}\n",
+        r.robot_mass_kg,
+        r.earth_gravity_mps2,
+        r.target_gravity_mps2,
+        r.required_offload_n,
+        r.measured_offload_n,
+        r.shortfall_n,
+        r.sim_model
+    );
+    for (i, p) in r.plans.iter().enumerate() {
+        s.push_str(&format!(
+            "\nplan {} — {} (cost {:.4})\n",
+            i + 1,
+            p.status,
+            p.cost
+        ));
+        for a in &p.actions {
+            s.push_str(&format!("  - {a}\n"));
+        }
+        s.push_str(&format!(
+            "  net vertical load {:.2} N vs target {:.2} N (error {:+.2} N)\n\
+             \x20 effective gravity {:.3} m/s² (per inertial mass {:.3})\n\
+             \x20 sim added mass {:+.3} kg; inertial mass rig {:.3} kg vs sim {:.3} kg\n\
+             \x20 attachment ({:.4}, {:.4}, {:.4}) m, CoM offset {:.4} m\n",
+            p.net_vertical_load_n,
+            p.target_vertical_load_n,
+            p.net_load_error_n,
+            p.effective_gravity_mps2,
+            p.effective_gravity_inertial_mps2,
+            p.sim_added_mass_kg,
+            p.rig_inertial_mass_kg,
+            p.sim_inertial_mass_kg,
+            p.attachment_point_m[0],
+            p.attachment_point_m[1],
+            p.attachment_point_m[2],
+            p.com_offset_m,
+        ));
+        if !p.binding_constraints.is_empty() {
+            let what = if p.status.is_solved() {
+                "binding"
+            } else {
+                "conflicting"
+            };
+            s.push_str(&format!("  {what}: {}\n", p.binding_constraints.join("; ")));
+        }
+    }
+    s
+}
+
+/// Run `calibrate`.
+pub fn run(args: &CalibrateArgs) -> ExitCode {
+    let r = match report(args) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            return ExitCode::from(2);
+        }
+    };
+    let out = if args.json {
+        match serde_json::to_string_pretty(&r) {
+            Ok(s) => s + "\n",
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        text(&r)
+    };
+    let _ = std::io::stdout().write_all(out.as_bytes());
+    if r.plans.iter().any(|p| p.status.is_solved()) {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("error: no plan is feasible; see each plan's conflicting constraints");
+        ExitCode::from(1)
+    }
+}
