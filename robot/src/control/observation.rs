@@ -387,14 +387,14 @@ impl ObservationBuilder {
                     allowed: "finite numbers".to_owned(),
                 });
             }
-            if let Some([lo, hi]) = spec.clip {
-                if lo.is_nan() || hi.is_nan() || lo > hi {
-                    return Err(ControlError::InvalidParameter {
-                        name: field("clip"),
-                        value: format!("[{lo}, {hi}]"),
-                        allowed: "[min, max] with min <= max".to_owned(),
-                    });
-                }
+            if let Some([lo, hi]) = spec.clip
+                && (lo.is_nan() || hi.is_nan() || lo > hi)
+            {
+                return Err(ControlError::InvalidParameter {
+                    name: field("clip"),
+                    value: format!("[{lo}, {hi}]"),
+                    allowed: "[min, max] with min <= max".to_owned(),
+                });
             }
             let history_length = spec.history_length.max(1);
             dim += step_dim * history_length;

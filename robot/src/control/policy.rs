@@ -82,15 +82,15 @@ impl OnnxPolicy {
         let input_fact = model
             .input_fact(0)
             .map_err(|e| load_err(format!("{e:#}")))?;
-        if let Some(model_dim) = concrete_last_dim(input_fact) {
-            if model_dim != declared_obs_dim {
-                return Err(ControlError::ObservationDimMismatch {
-                    path: path_str,
-                    model_dim,
-                    declared_dim: declared_obs_dim,
-                    layout: declared_layout.to_owned(),
-                });
-            }
+        if let Some(model_dim) = concrete_last_dim(input_fact)
+            && model_dim != declared_obs_dim
+        {
+            return Err(ControlError::ObservationDimMismatch {
+                path: path_str,
+                model_dim,
+                declared_dim: declared_obs_dim,
+                layout: declared_layout.to_owned(),
+            });
         }
         let typed = model
             .with_input_fact(0, InferenceFact::dt_shape(f32::datum_type(), tvec!(1, declared_obs_dim)))
@@ -320,10 +320,10 @@ impl PolicyController {
         if !(params.sim_dt_s > 0.0 && params.sim_dt_s <= 0.1) {
             return Err(invalid("policy.sim_dt_s", params.sim_dt_s, "(0, 0.1] s"));
         }
-        if let Some(c) = params.action_clip {
-            if !(c > 0.0 && c.is_finite()) {
-                return Err(invalid("policy.action_clip", c, "a positive finite number"));
-            }
+        if let Some(c) = params.action_clip
+            && !(c > 0.0 && c.is_finite())
+        {
+            return Err(invalid("policy.action_clip", c, "a positive finite number"));
         }
         let map = if params.policy_joint_names.is_empty() {
             JointMap::identity(robot_joint_names)
