@@ -19,11 +19,17 @@ pub struct Cli {
 pub enum Command {
     /// Validate a scenario and print it fully resolved, as TOML.
     Check(crate::check_cmd::CheckArgs),
+    /// Plan the offload calibration (parts, coils, ballast, rope point, sim mass) for a scenario.
+    Calibrate(crate::calibrate_cmd::CalibrateArgs),
+    /// Fit spring force, trend, friction band and guide friction to scale readings (CSV).
+    Identify(crate::identify_cmd::IdentifyArgs),
 }
 
 /// Run a parsed command line and return the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::Check(args) => crate::check_cmd::run(&args),
+        Command::Calibrate(args) => crate::calibrate_cmd::run(&args),
+        Command::Identify(args) => crate::identify_cmd::run(&args),
     }
 }

@@ -3,5 +3,7 @@
 
 pub mod cli;
 pub mod calibrate;
+pub mod calibrate_cmd;
+pub mod identify_cmd;
 pub mod scenario;
 pub mod check_cmd;
