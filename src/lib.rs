@@ -7,3 +7,4 @@ pub mod calibrate_cmd;
 pub mod identify_cmd;
 pub mod scenario;
 pub mod check_cmd;
+pub mod errors_cmd;

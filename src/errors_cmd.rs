@@ -1,0 +1,126 @@
+//! `offload-twin errors`: the paper's off-vertical error forces for a given
+//! rope force, mount height and radial offset.
+//!
+//! `F_ε,z = F (1 − h/√(r² + h²))`, `F_ε,r = F r/√(r² + h²)` (paper; see
+//! `rig::off_vertical`). Bad values exit with code 2.
+
+use clap::Args;
+use std::process::ExitCode;
+
+/// Arguments of `offload-twin errors`.
+#[derive(Debug, Clone, Args)]
+pub struct ErrorsArgs {
+    /// Rope (offload) force F, N; finite, ≥ 0. The paper's rig measured 117.2 N.
+    #[arg(long = "force-n", allow_negative_numbers = true)]
+    pub force_n: f64,
+    /// Height h of the guide exit above the attachment, m; finite, > 0. Paper: 1.9 m.
+    #[arg(long = "height-m", allow_negative_numbers = true)]
+    pub height_m: f64,
+    /// Radial (horizontal) offset r of the attachment from below the exit, m; finite, ≥ 0.
+    #[arg(long = "radius-m", allow_negative_numbers = true)]
+    pub radius_m: f64,
+    /// Print one JSON object with `vertical_error_n` and `radial_error_n`.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The two error forces, N.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ErrorForces {
+    /// Vertical shortfall F_ε,z, N.
+    pub vertical_error_n: f64,
+    /// Horizontal disturbance F_ε,r, N.
+    pub radial_error_n: f64,
+}
+
+/// Check the arguments and compute the error forces; the error message names
+/// the option, its value and the allowed range.
+pub fn compute(args: &ErrorsArgs) -> Result<ErrorForces, String> {
+    let checks = [
+        ("--force-n", args.force_n, false, "a finite number >= 0"),
+        ("--height-m", args.height_m, true, "a finite number > 0"),
+        ("--radius-m", args.radius_m, false, "a finite number >= 0"),
+    ];
+    for (name, value, strictly_positive, allowed) in checks {
+        let ok = value.is_finite()
+            && if strictly_positive {
+                value > 0.0
+            } else {
+                value >= 0.0
+            };
+        if !ok {
+            return Err(format!("{name} = {value} is invalid: allowed {allowed}"));
+        }
+    }
+    Ok(ErrorForces {
+        vertical_error_n: rig::off_vertical::vertical_error_n(
+            args.force_n,
+            args.height_m,
+            args.radius_m,
+        ),
+        radial_error_n: rig::off_vertical::radial_error_n(
+            args.force_n,
+            args.height_m,
+            args.radius_m,
+        ),
+    })
+}
+
+/// Run `offload-twin errors`: print the forces, or an error and exit code 2.
+pub fn run(args: &ErrorsArgs) -> ExitCode {
+    let forces = match compute(args) {
+        Ok(forces) => forces,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(2);
+        }
+    };
+    if args.json {
+        match serde_json::to_string(&forces) {
+            Ok(text) => println!("{text}"),
+            Err(error) => {
+                eprintln!("error: could not write JSON: {error}");
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        println!(
+            "off-vertical error forces for F = {} N, h = {} m, r = {} m:",
+            args.force_n, args.height_m, args.radius_m
+        );
+        println!("  vertical error F_z = {:.4} N", forces.vertical_error_n);
+        println!("  radial error   F_r = {:.4} N", forces.radial_error_n);
+    }
+    ExitCode::SUCCESS
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(force_n: f64, height_m: f64, radius_m: f64) -> ErrorsArgs {
+        ErrorsArgs {
+            force_n,
+            height_m,
+            radius_m,
+            json: true,
+        }
+    }
+
+    #[test]
+    fn paper_case_and_bad_values() {
+        let forces = compute(&args(117.2, 1.9, 0.15)).expect("valid");
+        assert!((forces.radial_error_n - 9.2239).abs() < 1e-3);
+        assert!(forces.vertical_error_n < 0.37);
+        for bad in [
+            args(-1.0, 1.9, 0.1),
+            args(f64::NAN, 1.9, 0.1),
+            args(117.2, 0.0, 0.1),
+            args(117.2, 1.9, -0.1),
+            args(117.2, f64::INFINITY, 0.1),
+        ] {
+            let message = compute(&bad).expect_err("invalid");
+            assert!(message.contains("allowed"), "{message}");
+        }
+    }
+}
