@@ -174,7 +174,6 @@ fn newtons_third_law_and_rope_never_pushes() {
 
 #[test]
 fn end_stop_is_reported() {
-    let mut rig = Rig::new(fixed_gantry(), START).expect("valid");
     // 0.6 m start extension, 1.5 m maximum: lower by 1.0 m.
     let mut rig = Rig::new(fixed_gantry(), START + Vector3::new(0.0, 0.0, 0.7)).expect("valid");
     let (_, outputs) = move_vertically(
@@ -331,8 +330,10 @@ fn counterweight_adds_its_inertia() {
 
 #[test]
 fn ideal_offload_is_exactly_vertical_and_constant() {
-    let mut params = RigParams::default();
-    params.offload = OffloadKind::Ideal;
+    let params = RigParams {
+        offload: OffloadKind::Ideal,
+        ..RigParams::default()
+    };
     let mut rig = Rig::new(params, START).expect("valid");
     let (_, outputs) = move_vertically(
         &mut rig,
