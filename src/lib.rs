@@ -5,6 +5,7 @@ pub mod cli;
 pub mod calibrate;
 pub mod calibrate_cmd;
 pub mod identify_cmd;
+pub mod record;
 pub mod scenario;
 pub mod check_cmd;
 pub mod errors_cmd;

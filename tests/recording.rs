@@ -1,0 +1,402 @@
+//! A recording written by `record::Recorder` can be read back: every entity of the
+//! documented layout is in the file, the `sim_time` timeline spans exactly the
+//! logged steps (none lost to batching, including the partial batch at the end
+//! and the steps still buffered when a run stops early), every step of every
+//! moving entity is there, and the file carries a blueprint.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::f64::consts::FRAC_PI_2;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use offload_twin::record::{
+    EventLevel, GantryVisual, LinkShape, LinkVisual, RecordError, Recorder, RecorderParams,
+    RopeFrame, SIM_TIMELINE, ShapeVisual, StepFrame, open_stream, series,
+};
+use rerun::StoreKind;
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+
+const DT_S: f64 = 0.02;
+const STEPS: usize = 50;
+
+/// What the file holds for one entity of the recording store.
+#[derive(Debug, Default)]
+struct EntitySummary {
+    /// Component identifiers logged as static, e.g. `Boxes3D:half_sizes`.
+    static_components: BTreeSet<String>,
+    /// Component identifiers logged on a timeline.
+    temporal_components: BTreeSet<String>,
+    /// Rows on `sim_time`.
+    sim_time_rows: usize,
+    /// Earliest and latest `sim_time`, ns.
+    sim_time_range_ns: Option<(i64, i64)>,
+}
+
+struct Contents {
+    recording: BTreeMap<String, EntitySummary>,
+    timelines: BTreeSet<String>,
+    blueprint_entities: BTreeSet<String>,
+}
+
+fn out_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("recording-test-{name}.rrd"))
+}
+
+fn read_back(path: &Path) -> Contents {
+    let file = std::fs::File::open(path).expect("recording file exists");
+    let decoder = DecoderApp::decode_eager(std::io::BufReader::new(file)).expect("an rrd file");
+    let mut contents = Contents {
+        recording: BTreeMap::new(),
+        timelines: BTreeSet::new(),
+        blueprint_entities: BTreeSet::new(),
+    };
+    for msg in decoder {
+        let LogMsg::ArrowMsg(store_id, arrow_msg) = msg.expect("decodable message") else {
+            continue;
+        };
+        let chunk = Chunk::from_arrow_msg(&arrow_msg).expect("valid chunk");
+        let entity = chunk.entity_path().to_string();
+        if store_id.kind() == StoreKind::Blueprint {
+            contents.blueprint_entities.insert(entity);
+            continue;
+        }
+        let summary = contents.recording.entry(entity).or_default();
+        let components = chunk
+            .components_identifiers()
+            .map(|c| c.to_string())
+            .filter(|c| !c.contains("Indicator"));
+        if chunk.is_static() {
+            summary.static_components.extend(components);
+        } else {
+            summary.temporal_components.extend(components);
+        }
+        for (name, column) in chunk.timelines() {
+            contents.timelines.insert(name.to_string());
+            if name.as_str() == SIM_TIMELINE {
+                summary.sim_time_rows += column.num_rows();
+                let range = column.time_range();
+                let (lo, hi) = (range.min.as_i64(), range.max.as_i64());
+                summary.sim_time_range_ns = Some(match summary.sim_time_range_ns {
+                    None => (lo, hi),
+                    Some((a, b)) => (a.min(lo), b.max(hi)),
+                });
+            }
+        }
+    }
+    contents
+}
+
+fn robot_links() -> Vec<LinkVisual> {
+    let grey = [120, 120, 130, 255];
+    vec![
+        LinkVisual {
+            name: "base".into(),
+            shapes: vec![ShapeVisual {
+                shape: LinkShape::Box {
+                    half_extents_m: Vector3::new(0.2, 0.15, 0.05),
+                },
+                link_from_shape: Isometry3::identity(),
+                color_rgba: grey,
+            }],
+        },
+        LinkVisual {
+            name: "lf_thigh".into(),
+            shapes: vec![
+                ShapeVisual {
+                    shape: LinkShape::Cylinder {
+                        radius_m: 0.03,
+                        length_m: 0.25,
+                    },
+                    link_from_shape: Isometry3::from_parts(
+                        Translation3::new(0.125, 0.0, 0.0),
+                        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2),
+                    ),
+                    color_rgba: grey,
+                },
+                ShapeVisual {
+                    shape: LinkShape::Sphere { radius_m: 0.04 },
+                    link_from_shape: Isometry3::identity(),
+                    color_rgba: grey,
+                },
+            ],
+        },
+        LinkVisual {
+            name: "lf_shank".into(),
+            shapes: vec![ShapeVisual {
+                shape: LinkShape::Capsule {
+                    radius_m: 0.02,
+                    length_m: 0.25,
+                },
+                link_from_shape: Isometry3::translation(0.0, 0.0, -0.125),
+                color_rgba: grey,
+            }],
+        },
+    ]
+}
+
+/// Fills `frame` with a synthetic walking step at step `i`.
+fn synthetic_frame(frame: &mut StepFrame, i: usize) {
+    let t_s = i as f64 * DT_S;
+    let x_m = 0.4 * t_s;
+    frame.clear();
+    for link in 0..3 {
+        let pose = Isometry3::from_parts(
+            Translation3::new(x_m + 0.1 * link as f64, 0.0, 0.32 - 0.1 * link as f64),
+            UnitQuaternion::from_euler_angles(0.0, 0.1 * t_s.sin(), 0.0),
+        );
+        frame.link_poses.push((link, pose));
+    }
+    let guide = Point3::new(x_m - 0.05, 0.0, 2.22);
+    let attachment = Point3::new(x_m, 0.0, 0.32);
+    let tension_n = 117.2;
+    let rope_force = (guide - attachment).normalize() * tension_n;
+    frame.rope = Some(RopeFrame {
+        guide_exit_world_m: guide,
+        attachment_world_m: attachment,
+        tension_n,
+        error_force_world_n: rope_force - Vector3::z() * tension_n,
+        spring_extension_m: 0.4 + 0.01 * t_s,
+    });
+    frame.gantry_position_m = Some([x_m - 0.05, 0.0]);
+    frame.scalars.push(("power/total_w", 20.0 + t_s));
+    frame.scalars.push(("velocity/commanded_x_mps", 0.4));
+    frame.scalars.push(("velocity/actual_x_mps", 0.38));
+}
+
+fn write_run(recorder: &mut Recorder, steps: usize) {
+    recorder.log_robot_geometry(&robot_links()).unwrap();
+    recorder
+        .log_gantry_geometry(&GantryVisual {
+            half_footprint_m: [0.6, 0.6],
+            height_m: 2.3,
+        })
+        .unwrap();
+    let mut frame = StepFrame::default();
+    for i in 0..steps {
+        synthetic_frame(&mut frame, i);
+        recorder.log_step(i as f64 * DT_S, &frame).unwrap();
+    }
+    recorder
+        .log_event(0.5, EventLevel::Info, "command: walk at 0.4 m/s")
+        .unwrap();
+}
+
+fn expected_moving_entities(prefix: &str) -> Vec<String> {
+    let mut entities: Vec<String> = [
+        "robot/base",
+        "robot/lf_thigh",
+        "robot/lf_shank",
+        "rope",
+        "springs",
+        "gantry",
+        "forces/tension",
+        "forces/error",
+        "plots/power/total_w",
+        "plots/velocity/commanded_x_mps",
+        "plots/velocity/actual_x_mps",
+    ]
+    .iter()
+    .map(|tail| format!("/{prefix}/{tail}"))
+    .collect();
+    for derived in [
+        series::RADIAL_OFFSET_M,
+        series::RADIAL_FORCE_N,
+        series::VERTICAL_FORCE_N,
+        series::TENSION_N,
+        series::OFFLOAD_VERTICAL_N,
+        series::SPRING_EXTENSION_M,
+    ] {
+        entities.push(format!("/{prefix}/plots/{derived}"));
+    }
+    entities
+}
+
+/// Every moving entity has one row per step and spans `[0, (steps − 1) dt]`.
+fn assert_all_steps(contents: &Contents, prefix: &str, steps: usize) {
+    let last_ns = ((steps - 1) as f64 * DT_S * 1e9).round() as i64;
+    for entity in expected_moving_entities(prefix) {
+        let summary = contents.recording.get(&entity).unwrap_or_else(|| {
+            panic!(
+                "entity {entity} missing; file has {:?}",
+                contents.recording.keys()
+            )
+        });
+        assert_eq!(summary.sim_time_rows, steps, "rows of {entity}");
+        assert_eq!(
+            summary.sim_time_range_ns,
+            Some((0, last_ns)),
+            "time range of {entity}"
+        );
+    }
+}
+
+#[test]
+fn recording_has_every_entity_and_the_full_time_range() {
+    let path = out_path("single");
+    let mut recorder = Recorder::create(&path, "offload_twin_test", "rig")
+        .unwrap()
+        // 50 steps in batches of 16: three full batches and a partial one.
+        .with_params(RecorderParams {
+            flush_every_steps: 16,
+            ..RecorderParams::default()
+        })
+        .unwrap();
+    write_run(&mut recorder, STEPS);
+    recorder.finish().unwrap();
+
+    let contents = read_back(&path);
+    assert_all_steps(&contents, "rig", STEPS);
+
+    // Only simulated time: no wall-clock or tick timelines.
+    assert_eq!(
+        contents.timelines,
+        BTreeSet::from([SIM_TIMELINE.to_owned()])
+    );
+
+    // Link shapes are static, link transforms temporal.
+    let base = &contents.recording["/rig/robot/base"];
+    assert!(
+        base.static_components.contains("Boxes3D:half_sizes"),
+        "{base:?}"
+    );
+    assert!(
+        base.temporal_components.contains("Transform3D:translation"),
+        "{base:?}"
+    );
+    assert!(
+        base.temporal_components.contains("Transform3D:quaternion"),
+        "{base:?}"
+    );
+    let thigh = &contents.recording["/rig/robot/lf_thigh"];
+    assert!(
+        thigh.static_components.contains("Cylinders3D:lengths"),
+        "{thigh:?}"
+    );
+    assert!(
+        thigh.static_components.contains("Ellipsoids3D:half_sizes"),
+        "{thigh:?}"
+    );
+    let shank = &contents.recording["/rig/robot/lf_shank"];
+    assert!(
+        shank.static_components.contains("Capsules3D:lengths"),
+        "{shank:?}"
+    );
+    let gantry = &contents.recording["/rig/gantry"];
+    assert!(
+        gantry.static_components.contains("Boxes3D:half_sizes"),
+        "{gantry:?}"
+    );
+    let rope = &contents.recording["/rig/rope"];
+    assert!(
+        rope.temporal_components.contains("LineStrips3D:strips"),
+        "{rope:?}"
+    );
+    let tension = &contents.recording["/rig/forces/tension"];
+    assert!(
+        tension.temporal_components.contains("Arrows3D:vectors"),
+        "{tension:?}"
+    );
+    let power = &contents.recording["/rig/plots/power/total_w"];
+    assert!(
+        power.temporal_components.contains("Scalars:scalars"),
+        "{power:?}"
+    );
+    assert!(
+        power.static_components.contains("SeriesLines:names"),
+        "{power:?}"
+    );
+
+    let events = &contents.recording["/rig/events"];
+    assert_eq!(events.sim_time_rows, 1);
+    assert_eq!(events.sim_time_range_ns, Some((500_000_000, 500_000_000)));
+
+    // The blueprint store is there, with a viewport and views.
+    assert!(
+        contents.blueprint_entities.contains("/viewport"),
+        "{:?}",
+        contents.blueprint_entities
+    );
+    let views = contents
+        .blueprint_entities
+        .iter()
+        .filter(|e| e.starts_with("/view/") && !e.ends_with("ViewContents"))
+        .count();
+    // One 3D view, the event log, seven plot groups and "other".
+    assert_eq!(views, 10, "{:?}", contents.blueprint_entities);
+}
+
+#[test]
+fn two_runs_share_one_file_side_by_side() {
+    let path = out_path("two-runs");
+    let stream = open_stream(&path, "offload_twin_test", &["rig", "ideal"]).unwrap();
+    let mut rig = Recorder::with_stream(stream.clone(), "rig").unwrap();
+    let mut ideal = Recorder::with_stream(stream, "ideal").unwrap();
+    write_run(&mut rig, STEPS);
+    write_run(&mut ideal, 20);
+    rig.finish().unwrap();
+    ideal.finish().unwrap(); // the last clone of the stream: the file is completed
+
+    let contents = read_back(&path);
+    assert_all_steps(&contents, "rig", STEPS);
+    assert_all_steps(&contents, "ideal", 20);
+}
+
+#[test]
+fn a_run_that_stops_early_keeps_its_buffered_steps() {
+    let path = out_path("early-stop");
+    {
+        let mut recorder = Recorder::create(&path, "offload_twin_test", "rig").unwrap();
+        // 7 steps, fewer than one batch (1000): they are only buffered when the run stops.
+        write_run(&mut recorder, 7);
+        recorder
+            .log_event(
+                0.12,
+                EventLevel::Error,
+                "NaN in the base velocity at t = 0.12 s",
+            )
+            .unwrap();
+        // No finish(): the recorder is dropped, as when the simulation returns an error.
+    }
+    let contents = read_back(&path);
+    assert_all_steps(&contents, "rig", 7);
+    assert_eq!(contents.recording["/rig/events"].sim_time_rows, 2);
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let path = out_path("bad-input");
+    let mut recorder = Recorder::create(&path, "offload_twin_test", "rig").unwrap();
+    recorder.log_robot_geometry(&robot_links()).unwrap();
+
+    let mut frame = StepFrame::default();
+    frame.link_poses.push((3, Isometry3::identity()));
+    let err = recorder.log_step(0.0, &frame).unwrap_err();
+    assert!(
+        matches!(err, RecordError::UnknownLink { index: 3, known: 3 }),
+        "{err}"
+    );
+
+    let err = recorder
+        .log_step(f64::NAN, &StepFrame::default())
+        .unwrap_err();
+    assert!(matches!(err, RecordError::NonFiniteTime { .. }), "{err}");
+
+    let mut frame = StepFrame::default();
+    frame.scalars.push(("power/total w", 1.0));
+    let err = recorder.log_step(0.0, &frame).unwrap_err();
+    assert!(err.to_string().contains("power/total w"), "{err}");
+
+    assert!(matches!(
+        recorder.log_robot_geometry(&robot_links()),
+        Err(RecordError::GeometryAlreadyLogged)
+    ));
+    assert!(Recorder::with_stream(rerun::RecordingStream::disabled(), "rig/").is_err());
+
+    let duplicate = vec![robot_links()[0].clone(), robot_links()[0].clone()];
+    let mut other = Recorder::create(&out_path("bad-input-2"), "offload_twin_test", "rig").unwrap();
+    assert!(matches!(
+        other.log_robot_geometry(&duplicate),
+        Err(RecordError::DuplicateLinkName { .. })
+    ));
+}
