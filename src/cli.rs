@@ -25,6 +25,8 @@ pub enum Command {
     Calibrate(crate::calibrate_cmd::CalibrateArgs),
     /// Fit spring force, trend, friction band and guide friction to scale readings (CSV).
     Identify(crate::identify_cmd::IdentifyArgs),
+    /// Describe a robot (built-in name or URDF file): mass, CoM, links, joints, warnings.
+    Robot(crate::robot_cmd::RobotArgs),
 }
 
 /// Run a parsed command line and return the process exit code.
@@ -34,5 +36,6 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Check(args) => crate::check_cmd::run(&args),
         Command::Calibrate(args) => crate::calibrate_cmd::run(&args),
         Command::Identify(args) => crate::identify_cmd::run(&args),
+        Command::Robot(args) => crate::robot_cmd::run(&args),
     }
 }

@@ -9,3 +9,4 @@ pub mod record;
 pub mod scenario;
 pub mod check_cmd;
 pub mod errors_cmd;
+pub mod robot_cmd;

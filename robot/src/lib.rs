@@ -1,4 +1,22 @@
 //! Legged robot models for the offload twin: URDF loading, the built-in
-//! Magnecko-like robot, the rapier articulation, actuators and the power model.
+//! Magnecko-like robot, the rapier articulation, actuators, leg gravity
+//! compensation and the seed paper's power model.
+//!
+//! Typical use: get a [`model::RobotModel`] from [`magnecko::model`] or
+//! [`urdf::load_urdf_file`], build an [`articulation::RobotWorld`], set a
+//! [`actuator::JointCommand`] (targets + [`gravity_comp::leg_gravity_torques`]),
+//! apply external forces (the rope), `step()`, read joint state, base pose,
+//! [`articulation::RobotWorld::joint_torques`] and foot contacts, and feed them to
+//! a [`power::PowerMeter`].
 
+pub mod actuator;
+pub mod articulation;
 pub mod control;
+pub mod gravity_comp;
+pub mod magnecko;
+pub mod model;
+pub mod power;
+pub mod urdf;
+
+pub use articulation::{ArticulationKind, FootContact, RobotWorld, WorldError, WorldParams};
+pub use model::RobotModel;

@@ -1,0 +1,226 @@
+//! Joint actuators: PD position control with feed-forward, effort limits, joint
+//! friction and armature, in two models (as Isaac Lab has):
+//!
+//! - [`ActuatorModel::Explicit`]: τ = clamp(kp(q* − q) − kd·q̇ + τ_ff, ±τ_max) is
+//!   evaluated on the state at the start of the step and applied as a joint torque
+//!   for the whole step. Reported torque: exactly the applied torque.
+//! - [`ActuatorModel::Implicit`]: the same law is solved inside rapier's constraint
+//!   solver by a force-based joint motor (target q* + τ_ff/kp, stiffness kp,
+//!   damping kd, max force τ_max), i.e. on the end-of-step state, stable at larger
+//!   steps. Reported torque: the same law evaluated on the end-of-step state
+//!   (rapier's motor impulse holds only the last substep's share, so it is not
+//!   used); this agrees with the solver only as far as the solver converged
+//!   (measured: within ≈ 7 % of the largest standing torque, see docs).
+//!
+//! In both, joint friction τ_f = −(τ_c·sat(q̇/ω_c) + b·q̇) is applied explicitly
+//! (ω_c the Coulomb smoothing velocity) and armature is added to the joint inertia.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Errors from bad actuator parameters or commands.
+#[derive(Debug, Error, PartialEq)]
+pub enum ActuatorError {
+    /// A parameter was out of range.
+    #[error("actuator parameter {name} = {value} is out of range (allowed: {allowed})")]
+    OutOfRange {
+        /// Name.
+        name: &'static str,
+        /// Value.
+        value: f64,
+        /// Allowed range.
+        allowed: &'static str,
+    },
+    /// A command vector had the wrong length.
+    #[error("{name} has {got} entries, the robot has {expected} actuated joints")]
+    Length {
+        /// Which vector.
+        name: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+}
+
+/// Which actuator model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActuatorModel {
+    /// Torque computed and applied at the physics rate.
+    #[default]
+    Explicit,
+    /// PD solved in the constraint solver (joint motors).
+    Implicit,
+}
+
+/// Actuator parameters, the same for every actuated joint (effort limits come
+/// from the model's joint limits).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActuatorParams {
+    /// Explicit or implicit (default explicit: its reported torque is exact and it
+    /// passes the standing-torque fidelity test; implicit is for larger steps).
+    pub model: ActuatorModel,
+    /// PD stiffness kp (N m/rad), default 25 (*estimate*, `magnecko`); ≥ 0.
+    pub kp_nm_per_rad: f64,
+    /// PD damping kd (N m s/rad), default 0.6 (*estimate*); ≥ 0.
+    pub kd_nms_per_rad: f64,
+    /// Armature, reflected rotor inertia (kg m²), default 0.00486 (*estimate*: 6e-5 · G²); ≥ 0.
+    pub armature_kgm2: f64,
+    /// Coulomb joint friction τ_c (N m), default 0.1 (*estimate*); ≥ 0.
+    pub coulomb_friction_nm: f64,
+    /// Viscous joint friction b (N m s/rad), default 0.02 (*estimate*); ≥ 0.
+    pub viscous_friction_nms_per_rad: f64,
+    /// Velocity at which Coulomb friction saturates (rad/s), default 0.1
+    /// (keeps the explicit friction stable at dt = 2 ms); > 0.
+    pub coulomb_smoothing_radps: f64,
+    /// Policy (action) rate (Hz), default 50 (paper); > 0.
+    pub policy_rate_hz: f64,
+    /// Action scale σ_a in q* = σ_a·a + q_def (rad), default 0.3 (paper); > 0.
+    pub action_scale: f64,
+}
+
+impl Default for ActuatorParams {
+    fn default() -> Self {
+        Self {
+            model: ActuatorModel::Explicit,
+            kp_nm_per_rad: crate::magnecko::KP_NM_PER_RAD,
+            kd_nms_per_rad: crate::magnecko::KD_NMS_PER_RAD,
+            armature_kgm2: crate::magnecko::ARMATURE_KGM2,
+            coulomb_friction_nm: crate::magnecko::COULOMB_FRICTION_NM,
+            viscous_friction_nms_per_rad: crate::magnecko::VISCOUS_FRICTION_NMS_PER_RAD,
+            coulomb_smoothing_radps: 0.1,
+            policy_rate_hz: 50.0,
+            action_scale: 0.3,
+        }
+    }
+}
+
+impl ActuatorParams {
+    /// Check every field's range.
+    pub fn validate(&self) -> Result<(), ActuatorError> {
+        let nonneg = [
+            ("kp_nm_per_rad", self.kp_nm_per_rad),
+            ("kd_nms_per_rad", self.kd_nms_per_rad),
+            ("armature_kgm2", self.armature_kgm2),
+            ("coulomb_friction_nm", self.coulomb_friction_nm),
+            (
+                "viscous_friction_nms_per_rad",
+                self.viscous_friction_nms_per_rad,
+            ),
+        ];
+        for (name, value) in nonneg {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ActuatorError::OutOfRange {
+                    name,
+                    value,
+                    allowed: "finite and >= 0",
+                });
+            }
+        }
+        let pos = [
+            ("coulomb_smoothing_radps", self.coulomb_smoothing_radps),
+            ("policy_rate_hz", self.policy_rate_hz),
+            ("action_scale", self.action_scale),
+        ];
+        for (name, value) in pos {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ActuatorError::OutOfRange {
+                    name,
+                    value,
+                    allowed: "finite and > 0",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Policy period (s).
+    pub fn policy_period_s(&self) -> f64 {
+        1.0 / self.policy_rate_hz
+    }
+
+    /// Joint targets from a policy action: q* = σ_a·a + q_def.
+    pub fn action_to_target(
+        &self,
+        action: &[f64],
+        q_default_rad: &[f64],
+    ) -> Result<Vec<f64>, ActuatorError> {
+        if action.len() != q_default_rad.len() {
+            return Err(ActuatorError::Length {
+                name: "action",
+                expected: q_default_rad.len(),
+                got: action.len(),
+            });
+        }
+        Ok(action
+            .iter()
+            .zip(q_default_rad)
+            .map(|(a, q0)| self.action_scale * a + q0)
+            .collect())
+    }
+}
+
+/// PD law with feed-forward and effort clamp:
+/// τ = clamp(kp(q* − q) − kd·q̇ + τ_ff, −τ_max, τ_max).
+pub fn pd_torque_nm(
+    kp: f64,
+    kd: f64,
+    q_target_rad: f64,
+    q_rad: f64,
+    qdot_radps: f64,
+    tau_ff_nm: f64,
+    effort_nm: f64,
+) -> f64 {
+    (kp * (q_target_rad - q_rad) - kd * qdot_radps + tau_ff_nm).clamp(-effort_nm, effort_nm)
+}
+
+/// Joint friction torque: τ_f = −(τ_c·clamp(q̇/ω_c, −1, 1) + b·q̇), a smoothed Coulomb
+/// plus viscous law.
+pub fn friction_torque_nm(
+    qdot_radps: f64,
+    coulomb_nm: f64,
+    viscous_nms_per_rad: f64,
+    smoothing_radps: f64,
+) -> f64 {
+    -(coulomb_nm * (qdot_radps / smoothing_radps).clamp(-1.0, 1.0)
+        + viscous_nms_per_rad * qdot_radps)
+}
+
+/// The commanded joint targets, one entry per actuated joint.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct JointCommand {
+    /// Position targets q* (rad).
+    pub q_target_rad: Vec<f64>,
+    /// Feed-forward torques τ_ff (N m), e.g. leg gravity compensation.
+    pub tau_ff_nm: Vec<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pd_law_clamps_and_friction_opposes_motion() {
+        assert_eq!(
+            pd_torque_nm(10.0, 1.0, 0.5, 0.0, 1.0, 2.0, 100.0),
+            10.0 * 0.5 - 1.0 + 2.0
+        );
+        assert_eq!(pd_torque_nm(10.0, 1.0, 5.0, 0.0, 0.0, 0.0, 3.0), 3.0);
+        assert_eq!(pd_torque_nm(10.0, 1.0, -5.0, 0.0, 0.0, 0.0, 3.0), -3.0);
+        assert!(friction_torque_nm(2.0, 0.1, 0.02, 0.1) < 0.0);
+        assert_eq!(friction_torque_nm(2.0, 0.1, 0.02, 0.1), -(0.1 + 0.04));
+        assert_eq!(friction_torque_nm(0.0, 0.1, 0.02, 0.1), 0.0);
+        let p = ActuatorParams::default();
+        assert_eq!(p.action_to_target(&[1.0], &[0.2]).unwrap(), vec![0.5]);
+        assert!(
+            ActuatorParams {
+                kp_nm_per_rad: -1.0,
+                ..p
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}
