@@ -17,6 +17,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a scenario (default: the lunar rig walk): summary table, summary.json, timeseries.csv, recording.rrd.
+    Run(crate::run_cmd::RunArgs),
     /// Print the off-vertical error forces F_z and F_r for a rope force, height and offset.
     Errors(crate::errors_cmd::ErrorsArgs),
     /// Validate a scenario and print it fully resolved, as TOML.
@@ -32,6 +34,7 @@ pub enum Command {
 /// Run a parsed command line and return the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
+        Command::Run(args) => crate::run_cmd::run(&args),
         Command::Errors(args) => crate::errors_cmd::run(&args),
         Command::Check(args) => crate::check_cmd::run(&args),
         Command::Calibrate(args) => crate::calibrate_cmd::run(&args),

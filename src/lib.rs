@@ -10,3 +10,5 @@ pub mod scenario;
 pub mod check_cmd;
 pub mod errors_cmd;
 pub mod robot_cmd;
+pub mod sim;
+pub mod run_cmd;

@@ -74,6 +74,12 @@ pub struct RigSwitches {
     /// The rope leaves the vertical when the robot is off-centre. Off: the
     /// force on the robot is always vertical.
     pub off_vertical: bool,
+    /// The legs feel Earth gravity: the rope lifts the base only, so every
+    /// leg link weighs m·g_E and the leg gravity compensation works at g_E
+    /// (paper, MDP). Off: the coupled simulation lifts every non-base link by
+    /// an ideal force m_link·(g_E − g_target) at its centre of mass and
+    /// compensates the legs at the target gravity. Not used by this crate.
+    pub legs_feel_earth_gravity: bool,
 }
 
 impl Default for RigSwitches {
@@ -87,6 +93,7 @@ impl Default for RigSwitches {
             gantry_lag: true,
             parasitic_mass: true,
             off_vertical: true,
+            legs_feel_earth_gravity: true,
         }
     }
 }
@@ -104,6 +111,7 @@ impl RigSwitches {
             gantry_lag: false,
             parasitic_mass: false,
             off_vertical: false,
+            legs_feel_earth_gravity: false,
         }
     }
 }

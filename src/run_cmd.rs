@@ -1,0 +1,169 @@
+//! `offload-twin run [FILE] [--out DIR] [--duration-s S] [--no-record] [--set PATH=VALUE]...`:
+//! run one scenario (the built-in rig walk without FILE), print a short
+//! summary table, and write `DIR/summary.json`, `DIR/timeseries.csv` and
+//! `DIR/recording.rrd`.
+//!
+//! Exit codes: 0 the run completed, 1 the simulation blew up (the message
+//! gives the time and the cause; the files so far are kept), 2 bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use crate::scenario::{OverrideArgs, Scenario};
+use crate::sim::{self, RunOptions, SimError, Summary};
+
+/// Arguments of `run`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// The scenario file, or the name of a built-in scenario; without it the
+    /// paper's lunar rig walk (`magnecko-moon-rig-walk`).
+    pub file: Option<PathBuf>,
+    /// Output folder (default: the scenario's `output.dir`, `runs/<name>`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Run length in seconds instead of the scenario's `sim.duration_s`.
+    #[arg(long = "duration-s", value_name = "S")]
+    pub duration_s: Option<f64>,
+    /// Do not write `recording.rrd`.
+    #[arg(long = "no-record")]
+    pub no_record: bool,
+    /// Field overrides.
+    #[command(flatten)]
+    pub overrides: OverrideArgs,
+}
+
+/// The summary as a short table, one quantity per line.
+pub fn summary_table(s: &Summary) -> String {
+    let mut rows: Vec<(&str, String)> = vec![
+        (
+            "scenario",
+            format!("{} ({}, {})", s.scenario, s.mode, s.controller),
+        ),
+        ("duration", format!("{:.3} s", s.duration_s)),
+        (
+            "fell",
+            match s.fall_time_s {
+                Some(t) => format!("yes, at {t:.3} s"),
+                None => "no".to_owned(),
+            },
+        ),
+        (
+            "mean power",
+            format!(
+                "{:.2} W (joint {:.2} W, winding {:.2} W)",
+                s.mean_power_w, s.mean_joint_power_w, s.mean_winding_power_w
+            ),
+        ),
+        (
+            "velocity error",
+            format!(
+                "{:.3} ± {:.3} m/s",
+                s.velocity_error_mean_mps, s.velocity_error_std_mps
+            ),
+        ),
+        (
+            "effective gravity",
+            format!(
+                "{:.3} m/s² (target {:.3})",
+                s.effective_gravity_mps2, s.target_gravity_mps2
+            ),
+        ),
+    ];
+    if s.mode == "rig" {
+        rows.extend([
+            (
+                "offload",
+                format!(
+                    "mean {:.2} N, min {:.2} N, max {:.2} N (required {:.2} N)",
+                    s.mean_offload_n, s.min_offload_n, s.max_offload_n, s.required_offload_n
+                ),
+            ),
+            (
+                "max radial offset r",
+                format!("{:.4} m", s.max_radial_offset_m),
+            ),
+            (
+                "max F_r / |F_z|",
+                format!(
+                    "{:.3} N / {:.3} N",
+                    s.max_radial_error_n, s.max_vertical_error_n
+                ),
+            ),
+        ]);
+    }
+    rows.push((
+        "speed",
+        format!(
+            "{:.0} steps/s, {:.1}x real time",
+            s.steps_per_s, s.real_time_factor
+        ),
+    ));
+    if let Some(b) = &s.blow_up {
+        rows.push(("STOPPED", format!("at {:.4} s: {}", b.t_s, b.cause)));
+    }
+    let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+    rows.iter()
+        .map(|(k, v)| format!("  {k:<width$}  {v}\n"))
+        .collect()
+}
+
+fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
+    let scenario = Scenario::open(args.file.as_deref(), &args.overrides.set)?;
+    let out: PathBuf = args
+        .out
+        .clone()
+        .unwrap_or_else(|| scenario.output.dir.clone());
+    let record = scenario.output.record && !args.no_record;
+    let opts = RunOptions {
+        duration_s: args.duration_s,
+        ..RunOptions::to_dir(&out, record)
+    };
+    match sim::run_scenario(&scenario, &opts) {
+        Ok(result) => {
+            print!("{}", summary_table(&result.summary));
+            print_files(&out, record);
+            Ok((ExitCode::SUCCESS, out))
+        }
+        Err(SimError::BlowUp {
+            t_s,
+            cause,
+            partial,
+        }) => {
+            if let Some(partial) = partial {
+                print!("{}", summary_table(&partial.summary));
+                print_files(&out, record);
+            }
+            eprintln!("error: simulation stopped at t = {t_s:.4} s: {cause}");
+            eprintln!("(everything up to then is kept in {})", out.display());
+            Ok((ExitCode::from(1), out))
+        }
+        Err(e) if e.is_bad_input() => Err(e.into()),
+        Err(e) => {
+            eprintln!("error: {e}");
+            Ok((ExitCode::from(1), out))
+        }
+    }
+}
+
+fn print_files(out: &Path, record: bool) {
+    println!("wrote {}", out.join(sim::SUMMARY_FILE).display());
+    println!("wrote {}", out.join(sim::TIMESERIES_FILE).display());
+    if record {
+        println!(
+            "wrote {}  (view: rerun {})",
+            out.join(sim::RECORDING_FILE).display(),
+            out.join(sim::RECORDING_FILE).display()
+        );
+    }
+}
+
+/// Run `run`.
+pub fn run(args: &RunArgs) -> ExitCode {
+    match run_inner(args) {
+        Ok((code, _)) => code,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,345 @@
+//! Scenario → simulated robot model, rapier world, controller, closed loop and
+//! rig.
+//!
+//! The robot is modified as the scenario says, in this order: `remove_links`
+//! (the battery), `ballast`, then, in mode `ideal` only, the simulation-side
+//! added mass at the base's centre of mass, and in mode `rig` only the rope's
+//! attachment hardware at the attachment point (when `switches.parasitic_mass`
+//! is on). The resulting total is the *rigged mass* m that the required
+//! offload m·(g_E − g_target) and the effective gravity refer to.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use rig::Rig;
+use robot::actuator::{ActuatorModel, ActuatorParams};
+use robot::control::Controller;
+use robot::control::hold::{HoldController, HoldParams};
+use robot::control::runner::{ClosedLoop, RunnerParams};
+use robot::model::{Geometry, RobotModel};
+use robot::{ArticulationKind, RobotWorld, WorldParams, magnecko};
+
+use super::SimError;
+use crate::scenario::{
+    ActuatorMode, Articulation, BuiltinRobot, ControllerKind, EARTH_GRAVITY_MPS2, Environment,
+    RobotModel as ScenarioRobot, Scenario,
+};
+
+/// Height above the floor at which the lowest collision point of a robot
+/// without a nominal standing height starts, m (1 mm: the feet settle at once).
+const DROP_CLEARANCE_M: f64 = 0.001;
+
+/// The rig as coupled to the robot: the rig element and where the rope is
+/// tied.
+#[derive(Debug, Clone)]
+pub struct RigLink {
+    /// The rig (tensioner, rope, guide, gantry).
+    pub rig: Rig,
+    /// Link (merged-model index) the rope is tied to.
+    pub attachment_link: usize,
+    /// Tie point in that link's frame, m.
+    pub attachment_in_link_m: Vector3<f64>,
+}
+
+/// An ideal upward force on one link at its centre of mass (mode `rig` with
+/// `switches.legs_feel_earth_gravity` off).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkLift {
+    /// Link (merged-model index).
+    pub link: usize,
+    /// Centre of mass in the link frame, m.
+    pub com_in_link_m: Vector3<f64>,
+    /// Upward force, N.
+    pub force_n: f64,
+}
+
+/// Everything a coupled run needs, built from a scenario.
+pub struct BuiltSim {
+    /// The robot's closed loop (world + controller + actuator layer).
+    pub closed_loop: ClosedLoop,
+    /// The rig (mode `rig`), `None` in mode `ideal`.
+    pub rig: Option<RigLink>,
+    /// Ideal per-link lifts applied every physics step (empty unless mode
+    /// `rig` with `legs_feel_earth_gravity` off).
+    pub link_lifts: Vec<LinkLift>,
+    /// Total simulated mass of the robot as rigged, kg.
+    pub rigged_mass_kg: f64,
+    /// Gravity every link feels, m/s² (along −z).
+    pub world_gravity_mps2: f64,
+    /// Gravity the run stands for, m/s².
+    pub target_gravity_mps2: f64,
+    /// Offload that would make the rigged robot feel the target gravity,
+    /// m·(g_E − g_target), N (0 in mode `ideal`).
+    pub required_offload_n: f64,
+}
+
+fn build_error(field: impl Into<String>, message: impl Into<String>) -> SimError {
+    SimError::Build {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+/// The robot model as the scenario modifies it (before merging fixed
+/// joints), and whether it is the built-in Magnecko.
+pub fn robot_model(scenario: &Scenario) -> Result<(RobotModel, bool), SimError> {
+    let (mut model, builtin) = match scenario.robot.model() {
+        ScenarioRobot::Builtin(BuiltinRobot::Magnecko) => (magnecko::model(), true),
+        ScenarioRobot::Urdf(path) => {
+            let loaded = robot::urdf::load_urdf_file(path)
+                .map_err(|e| build_error("robot.urdf", format!("{}: {e}", path.display())))?;
+            (loaded.model, false)
+        }
+    };
+    for (i, name) in scenario.robot.remove_links.iter().enumerate() {
+        model
+            .remove_link(name)
+            .map_err(|e| build_error(format!("robot.remove_links[{i}]"), e.to_string()))?;
+    }
+    for (i, ballast) in scenario.robot.ballast.iter().enumerate() {
+        model
+            .add_point_mass(
+                &ballast.link,
+                Vector3::from(ballast.offset_m),
+                ballast.mass_kg,
+            )
+            .map_err(|e| build_error(format!("robot.ballast[{i}]"), e.to_string()))?;
+    }
+    let base_name = model.links[0].name.clone();
+    match scenario.environment {
+        Environment::Ideal { .. } if scenario.robot.sim_added_mass_kg > 0.0 => {
+            let com = model.links[0].com_in_link_m;
+            model
+                .add_point_mass(&base_name, com, scenario.robot.sim_added_mass_kg)
+                .map_err(|e| build_error("robot.sim_added_mass_kg", e.to_string()))?;
+        }
+        Environment::Rig { .. } => {
+            let hardware_kg = scenario.rig.attachment_mass_kg();
+            if hardware_kg > 0.0 {
+                let (link, offset) = attachment_in_model(&model, scenario)?;
+                let name = model.links[link].name.clone();
+                model
+                    .add_point_mass(&name, offset, hardware_kg)
+                    .map_err(|e| build_error("rig.rope.attachment_mass_kg", e.to_string()))?;
+            }
+        }
+        _ => {}
+    }
+    Ok((model, builtin))
+}
+
+/// The attachment link (index in `model`) and the tie point in its frame.
+/// The link may also be a named frame (e.g. a link merged into its parent).
+fn attachment_in_model(
+    model: &RobotModel,
+    scenario: &Scenario,
+) -> Result<(usize, Vector3<f64>), SimError> {
+    let name = &scenario.robot.attachment_link;
+    let offset = Vector3::from(scenario.robot.attachment_offset_m);
+    if let Some(link) = model.link_index(name) {
+        return Ok((link, offset));
+    }
+    if let Some(frame) = model.frame(name) {
+        let p = frame.link_from_frame * Point3::from(offset);
+        return Ok((frame.link, p.coords));
+    }
+    let links: Vec<&str> = model.links.iter().map(|l| l.name.as_str()).collect();
+    Err(build_error(
+        "robot.attachment_link",
+        format!(
+            "`{name}` is neither a link nor a frame of the robot (links: {})",
+            links.join(", ")
+        ),
+    ))
+}
+
+/// Base height at which the robot's lowest collision point, at its default
+/// joint positions, is [`DROP_CLEARANCE_M`] above the floor.
+fn standing_height_m(model: &RobotModel) -> Result<f64, SimError> {
+    let poses = model.link_poses(&model.default_q)?;
+    let mut lowest = f64::INFINITY;
+    for (link, pose) in model.links.iter().zip(&poses) {
+        for shape in &link.collisions {
+            let world_from_shape = pose * shape.link_from_shape;
+            let c = world_from_shape.translation.vector;
+            let z = match shape.geometry {
+                Geometry::Sphere { radius_m } => c.z - radius_m,
+                Geometry::Box { size_m } => {
+                    let r = world_from_shape.rotation.to_rotation_matrix();
+                    let m = r.matrix();
+                    c.z - 0.5 * (0..3).map(|k| m[(2, k)].abs() * size_m[k]).sum::<f64>()
+                }
+                Geometry::Cylinder { radius_m, length_m } => {
+                    let axis = world_from_shape.rotation * Vector3::z();
+                    let radial = (1.0 - axis.z * axis.z).max(0.0).sqrt();
+                    c.z - 0.5 * length_m * axis.z.abs() - radius_m * radial
+                }
+            };
+            lowest = lowest.min(z);
+        }
+    }
+    if lowest.is_finite() {
+        Ok(-lowest + DROP_CLEARANCE_M)
+    } else {
+        Err(build_error(
+            "robot.initial_base_height_m",
+            "the robot has no collision shapes to stand on; give the start height",
+        ))
+    }
+}
+
+fn controller_for(
+    scenario: &Scenario,
+    world: &RobotWorld,
+) -> Result<Box<dyn Controller>, SimError> {
+    let model = world.model();
+    let actuator = world.params().actuator;
+    match scenario.controller.kind {
+        ControllerKind::Hold => {
+            let params = HoldParams {
+                q_hold_rad: None,
+                kp_nm_per_rad: Some(scenario.controller.kp_nm_per_rad),
+                kd_nms_per_rad: Some(scenario.controller.kd_nms_per_rad),
+            };
+            let c = HoldController::new(model, &params, &actuator).map_err(SimError::Control)?;
+            Ok(Box::new(c))
+        }
+        ControllerKind::Policy => {
+            let path = scenario.controller.policy.path.clone().ok_or_else(|| {
+                build_error("controller.policy.path", "kind = \"policy\" needs a path")
+            })?;
+            let params = robot::control::policy::PolicyParams {
+                path,
+                ..Default::default()
+            };
+            let names: Vec<&str> = model.actuated_joints().map(|j| j.name.as_str()).collect();
+            let c =
+                robot::control::policy::PolicyController::new(&params, &names, &model.default_q)
+                    .map_err(SimError::Control)?;
+            Ok(Box::new(c))
+        }
+        ControllerKind::Walk => {
+            let c = robot::control::walk::WalkController::new(
+                model,
+                robot::control::walk::WalkParams::default(),
+                &actuator,
+            )
+            .map_err(SimError::Control)?;
+            Ok(Box::new(c))
+        }
+        ControllerKind::Pose => Err(build_error(
+            "controller.kind",
+            format!(
+                "the built-in `pose` controller is not available in this build; use \
+                 `walk`, `hold` or `policy`"
+            ),
+        )),
+    }
+}
+
+/// Build everything a coupled run needs from `scenario`.
+pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
+    let (model, builtin) = robot_model(scenario)?;
+    let world_gravity_mps2 = scenario.environment.world_gravity_mps2();
+    let target_gravity_mps2 = scenario.environment.target_gravity_mps2();
+    let rigged_mass_kg = model.mass_properties().total_mass_kg;
+    let c = &scenario.controller;
+    let actuator = ActuatorParams {
+        model: match c.actuator {
+            ActuatorMode::Implicit => ActuatorModel::Implicit,
+            ActuatorMode::Explicit => ActuatorModel::Explicit,
+        },
+        kp_nm_per_rad: c.kp_nm_per_rad,
+        kd_nms_per_rad: c.kd_nms_per_rad,
+        policy_rate_hz: c.policy_rate_hz,
+        action_scale: c.action_scale,
+        ..if builtin {
+            magnecko::actuator_params()
+        } else {
+            ActuatorParams::default()
+        }
+    };
+    let world_params = WorldParams {
+        articulation: match scenario.sim.articulation {
+            Articulation::Multibody => ArticulationKind::Multibody,
+            Articulation::Impulse => ArticulationKind::ImpulseJoints,
+        },
+        dt_s: scenario.sim.dt_s,
+        gravity_mps2: [0.0, 0.0, -world_gravity_mps2],
+        actuator,
+        ..WorldParams::default()
+    };
+    let height_m = match scenario.robot.initial_base_height_m {
+        Some(h) => h,
+        None if builtin => magnecko::default_base_height_m() + DROP_CLEARANCE_M,
+        None => standing_height_m(&model)?,
+    };
+    let start = Isometry3::translation(0.0, 0.0, height_m);
+    let q0 = model.default_q.clone();
+    let world = RobotWorld::new(&model, world_params, start, &q0).map_err(SimError::World)?;
+
+    let legs_feel_earth =
+        !scenario.environment.has_rig() || scenario.rig.switches.legs_feel_earth_gravity;
+    let compensation_g = if !c.leg_gravity_compensation {
+        0.0
+    } else if scenario.environment.has_rig() && legs_feel_earth {
+        EARTH_GRAVITY_MPS2
+    } else {
+        target_gravity_mps2
+    };
+    let mut link_lifts = Vec::new();
+    let mut rig = None;
+    let mut required_offload_n = 0.0;
+    if scenario.environment.has_rig() {
+        required_offload_n = rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2);
+        if !legs_feel_earth {
+            for (i, link) in world.model().links.iter().enumerate().skip(1) {
+                link_lifts.push(LinkLift {
+                    link: i,
+                    com_in_link_m: link.com_in_link_m,
+                    force_n: link.mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2),
+                });
+            }
+        }
+        let mut params = scenario.rig.clone();
+        if !params.switches.spring_shortfall {
+            params.spring = params.spring.with_total_force_n(required_offload_n);
+        }
+        let (attachment_link, attachment_in_link_m) = attachment_in_model(world.model(), scenario)?;
+        let p = world.world_from_links()[attachment_link] * Point3::from(attachment_in_link_m);
+        rig = Some(RigLink {
+            rig: Rig::new(params, p.coords).map_err(SimError::Rig)?,
+            attachment_link,
+            attachment_in_link_m,
+        });
+    }
+    let controller = controller_for(scenario, &world)?;
+    let runner_params = RunnerParams {
+        compensation_gravity_mps2: [0.0, 0.0, -compensation_g],
+        configured_gravity_mps2: target_gravity_mps2,
+        power: if builtin {
+            magnecko::power_params()
+        } else {
+            robot::power::PowerParams::default()
+        },
+        ..RunnerParams::default()
+    };
+    let closed_loop = ClosedLoop::new(world, controller, runner_params).map_err(|e| match e {
+        robot::control::runner::RunnerError::OutOfRange {
+            name,
+            value,
+            allowed,
+        } => build_error(
+            "environment",
+            format!("closed-loop parameter {name} = {value} is out of range (allowed {allowed})"),
+        ),
+        other => SimError::Runner(other),
+    })?;
+    Ok(BuiltSim {
+        closed_loop,
+        rig,
+        link_lifts,
+        rigged_mass_kg,
+        world_gravity_mps2,
+        target_gravity_mps2,
+        required_offload_n,
+    })
+}

@@ -1,0 +1,601 @@
+//! The coupled step: the robot's closed loop with the rig's force applied at
+//! the attachment point before every physics step.
+//!
+//! One physics step from t to t + dt (see `docs/simulation.md`):
+//!
+//! 1. read the attachment point p(t) and its velocity v(t) from the robot;
+//! 2. advance the rig over [t − dt, t] to that attachment state
+//!    ([`rig::Rig::step`]; the stiff tensioner–rope coordinate is sub-stepped
+//!    with backward Euler inside, the gantry with it), which gives the rope
+//!    force F(t) on the robot and −F(t) on the gantry;
+//! 3. apply F(t) at p(t) on the attachment link (and, with
+//!    `legs_feel_earth_gravity` off, the ideal lifts on the leg links);
+//! 4. the runner sets the joint command (PD + leg gravity compensation) and
+//!    rapier advances the robot to t + dt.
+//!
+//! The coupling is explicit (the robot sees the force of the start of its
+//! step); it is stable because the rope's stiffness against the robot's mass
+//! gives ω·dt ≈ 0.1 at dt = 2 ms, far inside the explicit limit of 2.
+//! Blow-ups (non-finite state, an exploding velocity, an end stop hit, the rope
+//! slack for longer than [`BlowUpLimits::max_slack_s`]) stop the step with
+//! [`SimError::BlowUp`] naming the time and the cause.
+
+use nalgebra::{Point3, Vector3};
+use robot::RobotWorld;
+use robot::control::runner::{ClosedLoop, LoopState, RunnerError};
+use robot::control::{ControlError, VelocityPoseCommand};
+use serde::Serialize;
+use std::fmt;
+
+use super::SimError;
+use super::build::{BuiltSim, LinkLift, RigLink};
+use crate::scenario::BaseCommand;
+
+/// Thresholds of the blow-up detection.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BlowUpLimits {
+    /// Longest the rope may stay slack before the run stops, s. Default 0.2 s
+    /// (*assumption*: ten control periods; a walking robot never unloads
+    /// the rope, a slack rope means the robot was thrown upward).
+    pub max_slack_s: f64,
+    /// Whether reaching a spring end stop stops the run. Default true (the
+    /// paper's rig has the springs enclosed; hitting a stop is a failure of
+    /// the experiment, and its 1e5 N/m contact is outside the model's
+    /// validity).
+    pub stop_at_end_stop: bool,
+}
+
+impl Default for BlowUpLimits {
+    fn default() -> Self {
+        BlowUpLimits {
+            max_slack_s: 0.2,
+            stop_at_end_stop: true,
+        }
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BlowUpCause {
+    /// A state became NaN or infinite.
+    NonFinite {
+        /// Which state, with values.
+        detail: String,
+    },
+    /// A velocity passed its divergence limit.
+    ExplodingVelocity {
+        /// Which quantity.
+        quantity: String,
+        /// Its value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// The spring pack reached an end stop.
+    EndStop {
+        /// Which end and where.
+        detail: String,
+    },
+    /// The rope stayed slack too long.
+    RopeSlack {
+        /// How long it had been slack, s.
+        slack_s: f64,
+        /// The limit, s.
+        limit_s: f64,
+    },
+    /// The rig refused the robot's state (e.g. the attachment rose above the
+    /// guide exit).
+    RigInput {
+        /// The rig's message.
+        detail: String,
+    },
+}
+
+impl fmt::Display for BlowUpCause {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BlowUpCause::NonFinite { detail } => write!(f, "non-finite state: {detail}"),
+            BlowUpCause::ExplodingVelocity {
+                quantity,
+                value,
+                limit,
+            } => write!(
+                f,
+                "exploding velocity: {quantity} = {value:.4} exceeds the limit {limit}"
+            ),
+            BlowUpCause::EndStop { detail } => write!(f, "spring end stop hit: {detail}"),
+            BlowUpCause::RopeSlack { slack_s, limit_s } => write!(
+                f,
+                "rope slack for {slack_s:.3} s, longer than the limit {limit_s} s"
+            ),
+            BlowUpCause::RigInput { detail } => write!(f, "rig left its domain: {detail}"),
+        }
+    }
+}
+
+impl From<RunnerError> for SimError {
+    fn from(error: RunnerError) -> Self {
+        match error {
+            RunnerError::Diverged {
+                t_s,
+                quantity,
+                value,
+                limit,
+            } => {
+                let cause = if value.is_finite() {
+                    BlowUpCause::ExplodingVelocity {
+                        quantity: quantity.to_owned(),
+                        value,
+                        limit,
+                    }
+                } else {
+                    BlowUpCause::NonFinite {
+                        detail: format!("{quantity} = {value}"),
+                    }
+                };
+                SimError::BlowUp {
+                    t_s,
+                    cause,
+                    partial: None,
+                }
+            }
+            RunnerError::World(robot::WorldError::Unstable { time_s, link, .. }) => {
+                SimError::BlowUp {
+                    t_s: time_s,
+                    cause: BlowUpCause::NonFinite {
+                        detail: format!("state of robot link `{link}`"),
+                    },
+                    partial: None,
+                }
+            }
+            RunnerError::Control(ControlError::NonFinite { what, index, t_s }) => {
+                SimError::BlowUp {
+                    t_s,
+                    cause: BlowUpCause::NonFinite {
+                        detail: format!("controller output {what}[{index}]"),
+                    },
+                    partial: None,
+                }
+            }
+            RunnerError::Control(e) => SimError::Control(e),
+            other => SimError::Runner(other),
+        }
+    }
+}
+
+/// The rig's state at the end of a control step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct RigSample {
+    /// Rope tension at the robot, N.
+    pub tension_robot_n: f64,
+    /// Rope tension at the springs, N.
+    pub tension_spring_n: f64,
+    /// Spring extension, m.
+    pub spring_extension_m: f64,
+    /// Spring extension rate, m/s.
+    pub spring_velocity_mps: f64,
+    /// Rope angle from the vertical, rad.
+    pub rope_angle_rad: f64,
+    /// Horizontal distance attachment – guide exit, m.
+    pub radial_offset_m: f64,
+    /// Horizontal force on the robot, N (paper's F_ε,r).
+    pub radial_error_n: f64,
+    /// Tension minus the vertical force, N (paper's F_ε,z).
+    pub vertical_error_n: f64,
+    /// Vertical force of the rope on the robot (the offload), N.
+    pub offload_n: f64,
+    /// Rope force on the robot, world frame, N.
+    pub force_on_robot_world_n: [f64; 3],
+    /// Guide exit, world frame, m.
+    pub guide_exit_world_m: [f64; 3],
+    /// Attachment point, world frame, m.
+    pub attachment_world_m: [f64; 3],
+    /// Gantry position, world x–y, m.
+    pub gantry_position_m: [f64; 2],
+    /// Gantry velocity, world x–y, m/s.
+    pub gantry_velocity_mps: [f64; 2],
+    /// Rope slack.
+    pub rope_slack: bool,
+}
+
+/// One control step of a run (state at the end of the control period).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepRecord {
+    /// Simulation time, s.
+    pub t_s: f64,
+    /// Base origin, world, m.
+    pub base_position_m: [f64; 3],
+    /// Base orientation quaternion (w, x, y, z).
+    pub base_quat_wxyz: [f64; 4],
+    /// Base roll, pitch, yaw (intrinsic z-y-x), rad.
+    pub base_rpy_rad: [f64; 3],
+    /// Base linear velocity, world, m/s.
+    pub base_lin_vel_world_mps: [f64; 3],
+    /// Base angular velocity, world, rad/s.
+    pub base_ang_vel_world_radps: [f64; 3],
+    /// Commanded (vx, vy) in the heading frame, m/s, and yaw rate, rad/s.
+    pub command: [f64; 3],
+    /// Measured (vx, vy) in the heading frame, m/s, and yaw rate, rad/s.
+    pub actual: [f64; 3],
+    /// Joint positions, rad, model order.
+    pub q_rad: Vec<f64>,
+    /// Joint velocities, rad/s.
+    pub qd_radps: Vec<f64>,
+    /// Joint torques of the last physics step, N·m.
+    pub tau_nm: Vec<f64>,
+    /// Joint (mechanical) power r_Joint over the control period, W.
+    pub joint_power_w: f64,
+    /// Winding loss r_Winding over the control period, W.
+    pub winding_power_w: f64,
+    /// Rig state (mode `rig` only).
+    pub rig: Option<RigSample>,
+    /// Foot contacts, foot order.
+    pub foot_contacts: Vec<bool>,
+    /// Vertical load on the ground over the control period (sum of the foot
+    /// contact forces' vertical components, averaged), N.
+    pub ground_load_n: f64,
+    /// Whether the robot has fallen.
+    pub fallen: bool,
+}
+
+impl StepRecord {
+    /// Total power, W.
+    pub fn power_w(&self) -> f64 {
+        self.joint_power_w + self.winding_power_w
+    }
+}
+
+/// Per-physics-step statistics the summary needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhysicsStats {
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Sum of the ground load samples, N.
+    pub ground_load_sum_n: f64,
+    /// Number of ground load samples.
+    pub ground_samples: u64,
+    /// Sum of the offload samples, N.
+    pub offload_sum_n: f64,
+    /// Smallest offload, N.
+    pub offload_min_n: f64,
+    /// Largest offload, N.
+    pub offload_max_n: f64,
+    /// Number of rig samples.
+    pub rig_samples: u64,
+    /// Largest radial offset, m.
+    pub max_radial_offset_m: f64,
+    /// Largest F_r, N.
+    pub max_radial_error_n: f64,
+    /// Largest F_z, N.
+    pub max_vertical_error_n: f64,
+}
+
+impl Default for PhysicsStats {
+    fn default() -> Self {
+        PhysicsStats {
+            steps: 0,
+            ground_load_sum_n: 0.0,
+            ground_samples: 0,
+            offload_sum_n: 0.0,
+            offload_min_n: f64::INFINITY,
+            offload_max_n: f64::NEG_INFINITY,
+            rig_samples: 0,
+            max_radial_offset_m: 0.0,
+            max_radial_error_n: 0.0,
+            max_vertical_error_n: 0.0,
+        }
+    }
+}
+
+/// Vertical load of the floor on the feet in the last physics step, N.
+fn ground_load_n(world: &RobotWorld) -> f64 {
+    world
+        .foot_contacts()
+        .iter()
+        .map(|c| c.force_world_n[2])
+        .sum()
+}
+
+/// The coupled robot + rig simulation, one control step at a time.
+pub struct CoupledSim {
+    closed_loop: ClosedLoop,
+    rig: Option<RigLink>,
+    link_lifts: Vec<LinkLift>,
+    limits: BlowUpLimits,
+    rigged_mass_kg: f64,
+    world_gravity_mps2: f64,
+    target_gravity_mps2: f64,
+    required_offload_n: f64,
+    slack_s: f64,
+    last_rig: Option<RigSample>,
+    stats: PhysicsStats,
+}
+
+impl CoupledSim {
+    /// A coupled simulation from a built scenario.
+    pub fn new(built: BuiltSim, limits: BlowUpLimits) -> Result<CoupledSim, SimError> {
+        if !(limits.max_slack_s.is_finite() && limits.max_slack_s >= 0.0) {
+            return Err(SimError::Build {
+                field: "limits.max_slack_s".into(),
+                message: format!("{} s is not a time >= 0", limits.max_slack_s),
+            });
+        }
+        Ok(CoupledSim {
+            closed_loop: built.closed_loop,
+            rig: built.rig,
+            link_lifts: built.link_lifts,
+            limits,
+            rigged_mass_kg: built.rigged_mass_kg,
+            world_gravity_mps2: built.world_gravity_mps2,
+            target_gravity_mps2: built.target_gravity_mps2,
+            required_offload_n: built.required_offload_n,
+            slack_s: 0.0,
+            last_rig: None,
+            stats: PhysicsStats::default(),
+        })
+    }
+
+    /// The robot's world.
+    pub fn world(&self) -> &RobotWorld {
+        self.closed_loop.world()
+    }
+
+    /// The closed loop.
+    pub fn closed_loop(&self) -> &ClosedLoop {
+        &self.closed_loop
+    }
+
+    /// The rig coupling (mode `rig`).
+    pub fn rig(&self) -> Option<&RigLink> {
+        self.rig.as_ref()
+    }
+
+    /// Replace the rig (tests: a gantry placed off-centre).
+    pub fn rig_mut(&mut self) -> Option<&mut RigLink> {
+        self.rig.as_mut()
+    }
+
+    /// Simulation time, s.
+    pub fn time_s(&self) -> f64 {
+        self.world().time_s()
+    }
+
+    /// Control period, s.
+    pub fn control_period_s(&self) -> f64 {
+        self.closed_loop.control_period_s()
+    }
+
+    /// Physics step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.world().dt_s()
+    }
+
+    /// Total mass of the robot as rigged, kg.
+    pub fn rigged_mass_kg(&self) -> f64 {
+        self.rigged_mass_kg
+    }
+
+    /// Gravity on every link, m/s².
+    pub fn world_gravity_mps2(&self) -> f64 {
+        self.world_gravity_mps2
+    }
+
+    /// Gravity the run stands for, m/s².
+    pub fn target_gravity_mps2(&self) -> f64 {
+        self.target_gravity_mps2
+    }
+
+    /// Required offload m·(g_E − g_target), N (0 without rig).
+    pub fn required_offload_n(&self) -> f64 {
+        self.required_offload_n
+    }
+
+    /// Per-physics-step statistics so far.
+    pub fn stats(&self) -> &PhysicsStats {
+        &self.stats
+    }
+
+    /// The rig's state after the last physics step.
+    pub fn last_rig(&self) -> Option<&RigSample> {
+        self.last_rig.as_ref()
+    }
+
+    /// Joint names, model order.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.world()
+            .model()
+            .actuated_joints()
+            .map(|j| j.name.clone())
+            .collect()
+    }
+
+    /// Foot link names, in the order of the foot contacts.
+    pub fn foot_names(&self) -> Vec<String> {
+        let model = self.world().model();
+        self.world()
+            .foot_contacts()
+            .iter()
+            .map(|c| model.links[c.link].name.clone())
+            .collect()
+    }
+
+    /// Take the ground-load sample of the last physics step (call once at the
+    /// end of a run; the hook samples the others).
+    pub fn finish_sampling(&mut self) {
+        if self.world().time_s() > 0.0 {
+            self.stats.ground_load_sum_n += ground_load_n(self.world());
+            self.stats.ground_samples += 1;
+        }
+    }
+
+    /// One control step under `command`.
+    pub fn step_control(&mut self, command: &BaseCommand) -> Result<StepRecord, SimError> {
+        self.closed_loop.set_command(VelocityPoseCommand {
+            vx_mps: command.vx_mps,
+            vy_mps: command.vy_mps,
+            yaw_rate_radps: command.yaw_rate_radps,
+            base_height_m: Some(command.base_height_m),
+            pitch_rad: Some(command.pitch_rad),
+        });
+        let CoupledSim {
+            closed_loop,
+            rig,
+            link_lifts,
+            limits,
+            slack_s,
+            last_rig,
+            stats,
+            ..
+        } = self;
+        let ground_before = (stats.ground_load_sum_n, stats.ground_samples);
+        let record = closed_loop.step_control(|world: &mut RobotWorld, t_s: f64| {
+            pre_physics(
+                world, t_s, rig, link_lifts, limits, slack_s, last_rig, stats,
+            )
+        })?;
+        let samples = self.stats.ground_samples - ground_before.1;
+        let ground_load_n = if samples > 0 {
+            (self.stats.ground_load_sum_n - ground_before.0) / samples as f64
+        } else {
+            0.0
+        };
+        let pose = record.world_from_base;
+        let q = pose.rotation;
+        let (roll, pitch, yaw) = q.euler_angles();
+        Ok(StepRecord {
+            t_s: record.t_s,
+            base_position_m: pose.translation.vector.into(),
+            base_quat_wxyz: [q.w, q.i, q.j, q.k],
+            base_rpy_rad: [roll, pitch, yaw],
+            base_lin_vel_world_mps: record.base_lin_vel_world_mps.into(),
+            base_ang_vel_world_radps: record.base_ang_vel_world_radps.into(),
+            command: [
+                record.command.vx_mps,
+                record.command.vy_mps,
+                record.command.yaw_rate_radps,
+            ],
+            actual: [
+                record.actual.vx_mps,
+                record.actual.vy_mps,
+                record.actual.yaw_rate_radps,
+            ],
+            q_rad: record.q_rad,
+            qd_radps: record.qd_radps,
+            tau_nm: record.tau_nm,
+            joint_power_w: record.power.mechanical_w,
+            winding_power_w: record.power.winding_w,
+            rig: self.last_rig,
+            foot_contacts: record.foot_contacts,
+            ground_load_n,
+            fallen: matches!(record.state, LoopState::Fallen { .. }),
+        })
+    }
+}
+
+/// The hook run before every physics step: sample the ground load of the
+/// step just taken, advance the rig to the robot's attachment state, apply
+/// the rope force and the ideal leg lifts, and check for blow-ups.
+#[allow(clippy::too_many_arguments)]
+fn pre_physics(
+    world: &mut RobotWorld,
+    t_s: f64,
+    rig: &mut Option<RigLink>,
+    link_lifts: &[LinkLift],
+    limits: &BlowUpLimits,
+    slack_s: &mut f64,
+    last_rig: &mut Option<RigSample>,
+    stats: &mut PhysicsStats,
+) -> Result<(), SimError> {
+    let dt_s = world.dt_s();
+    if t_s > 0.0 {
+        stats.ground_load_sum_n += ground_load_n(world);
+        stats.ground_samples += 1;
+    }
+    stats.steps += 1;
+    let blow_up = |cause| SimError::BlowUp {
+        t_s,
+        cause,
+        partial: None,
+    };
+    let poses = if rig.is_some() || !link_lifts.is_empty() {
+        world.world_from_links()
+    } else {
+        Vec::new()
+    };
+    if let Some(link) = rig.as_mut() {
+        let p = (poses[link.attachment_link] * Point3::from(link.attachment_in_link_m)).coords;
+        let v = world.point_velocity(link.attachment_link, &p);
+        let out = link.rig.step(dt_s, p, v).map_err(|e| match e {
+            rig::RigError::Diverged { detail } => blow_up(BlowUpCause::NonFinite {
+                detail: format!("rig: {detail}"),
+            }),
+            other => blow_up(BlowUpCause::RigInput {
+                detail: other.to_string(),
+            }),
+        })?;
+        if limits.stop_at_end_stop
+            && let Some(event) = out
+                .events
+                .iter()
+                .find(|e| matches!(e, rig::RigEvent::EndStop { .. }))
+        {
+            return Err(blow_up(BlowUpCause::EndStop {
+                detail: event.to_string(),
+            }));
+        }
+        if out.rope_slack {
+            *slack_s += dt_s;
+            if *slack_s > limits.max_slack_s {
+                return Err(blow_up(BlowUpCause::RopeSlack {
+                    slack_s: *slack_s,
+                    limit_s: limits.max_slack_s,
+                }));
+            }
+        } else {
+            *slack_s = 0.0;
+        }
+        let f = out.force_on_robot_world_n;
+        if !f.iter().all(|x| x.is_finite()) {
+            return Err(blow_up(BlowUpCause::NonFinite {
+                detail: format!("rope force ({}, {}, {}) N", f.x, f.y, f.z),
+            }));
+        }
+        world.apply_external_force(link.attachment_link, p, f)?;
+        let sample = RigSample {
+            tension_robot_n: out.tension_robot_side_n,
+            tension_spring_n: out.tension_spring_side_n,
+            spring_extension_m: out.spring_extension_m,
+            spring_velocity_mps: out.spring_velocity_mps,
+            rope_angle_rad: out.rope_angle_rad,
+            radial_offset_m: out.radial_offset_m,
+            radial_error_n: out.radial_error_n,
+            vertical_error_n: out.vertical_error_n,
+            offload_n: f.z,
+            force_on_robot_world_n: f.into(),
+            guide_exit_world_m: out.guide_exit_world_m.into(),
+            attachment_world_m: p.into(),
+            gantry_position_m: out.gantry_position_m.into(),
+            gantry_velocity_mps: out.gantry_velocity_mps.into(),
+            rope_slack: out.rope_slack,
+        };
+        stats.rig_samples += 1;
+        stats.offload_sum_n += f.z;
+        stats.offload_min_n = stats.offload_min_n.min(f.z);
+        stats.offload_max_n = stats.offload_max_n.max(f.z);
+        stats.max_radial_offset_m = stats.max_radial_offset_m.max(out.radial_offset_m);
+        stats.max_radial_error_n = stats.max_radial_error_n.max(out.radial_error_n);
+        stats.max_vertical_error_n = stats.max_vertical_error_n.max(out.vertical_error_n.abs());
+        *last_rig = Some(sample);
+    }
+    for lift in link_lifts {
+        let c = (poses[lift.link] * Point3::from(lift.com_in_link_m)).coords;
+        world.apply_external_force(lift.link, c, Vector3::new(0.0, 0.0, lift.force_n))?;
+    }
+    Ok(())
+}
+
+impl From<robot::WorldError> for SimError {
+    fn from(error: robot::WorldError) -> Self {
+        SimError::World(error)
+    }
+}

@@ -1,0 +1,212 @@
+//! A run reduced to its summary (`summary.json`).
+//!
+//! Definitions (also in `docs/simulation.md`):
+//!
+//! - powers: means over the control steps of the runner's per-period means of
+//!   the paper's r_Joint and r_Winding (sum of joints), W;
+//! - velocity error: per control step, |v_cmd − v| of the planar (x, y)
+//!   velocity in the heading frame; its mean and standard deviation, m/s;
+//! - rig figures (`max_radial_offset_m`, `max_radial_error_n` = F_r,
+//!   `max_vertical_error_n` = |F_z|, offload = vertical rope force on the
+//!   robot): over every physics step; 0 without rig;
+//! - `effective_gravity_mps2` = mean over the physics steps of the vertical
+//!   load of the floor on the feet, divided by the rigged mass.
+
+use serde::Serialize;
+
+use super::coupled::{CoupledSim, StepRecord};
+use crate::scenario::Scenario;
+
+/// Why and when a run stopped early.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BlowUpSummary {
+    /// Simulation time, s.
+    pub t_s: f64,
+    /// The cause, in words.
+    pub cause: String,
+}
+
+/// The summary of a run. Timing fields (`steps_per_s`, `real_time_factor`,
+/// `wall_time_s`) depend on the machine; every other field is a pure
+/// function of the scenario and its seed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Environment mode, `"ideal"` or `"rig"`.
+    pub mode: String,
+    /// Controller name.
+    pub controller: String,
+    /// Seed.
+    pub seed: u64,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Physics steps taken.
+    pub physics_steps: u64,
+    /// Control steps taken.
+    pub control_steps: u64,
+    /// Whether the robot fell.
+    pub fell: bool,
+    /// When it fell, s.
+    pub fall_time_s: Option<f64>,
+    /// Mean total power r_Joint + r_Winding, W.
+    pub mean_power_w: f64,
+    /// Mean joint (mechanical) power r_Joint, W.
+    pub mean_joint_power_w: f64,
+    /// Mean winding loss r_Winding, W.
+    pub mean_winding_power_w: f64,
+    /// Mean planar velocity error, m/s.
+    pub velocity_error_mean_mps: f64,
+    /// Standard deviation of the planar velocity error, m/s.
+    pub velocity_error_std_mps: f64,
+    /// Largest horizontal distance attachment – guide exit, m.
+    pub max_radial_offset_m: f64,
+    /// Largest horizontal rope force on the robot F_r, N.
+    pub max_radial_error_n: f64,
+    /// Largest |F_z|, N.
+    pub max_vertical_error_n: f64,
+    /// Mean vertical rope force on the robot, N.
+    pub mean_offload_n: f64,
+    /// Smallest vertical rope force, N.
+    pub min_offload_n: f64,
+    /// Largest vertical rope force, N.
+    pub max_offload_n: f64,
+    /// Required offload m·(g_E − g_target), N (0 without rig).
+    pub required_offload_n: f64,
+    /// Mean vertical ground load / rigged mass, m/s².
+    pub effective_gravity_mps2: f64,
+    /// The gravity the run stands for, m/s².
+    pub target_gravity_mps2: f64,
+    /// Total mass of the robot as simulated, kg.
+    pub rigged_mass_kg: f64,
+    /// Physics steps per wall-clock second (timing).
+    pub steps_per_s: f64,
+    /// Simulated seconds per wall-clock second (timing).
+    pub real_time_factor: f64,
+    /// Wall-clock time of the stepping loop, s (timing).
+    pub wall_time_s: f64,
+    /// Set when the run stopped early.
+    pub blow_up: Option<BlowUpSummary>,
+}
+
+impl Summary {
+    /// The summary without its machine-dependent timing fields (zeroed), for
+    /// determinism checks.
+    pub fn without_timing(&self) -> Summary {
+        Summary {
+            steps_per_s: 0.0,
+            real_time_factor: 0.0,
+            wall_time_s: 0.0,
+            ..self.clone()
+        }
+    }
+}
+
+/// Accumulates the per-control-step figures of a run.
+#[derive(Debug, Clone)]
+pub struct SummaryAccumulator {
+    scenario: String,
+    mode: String,
+    controller: String,
+    seed: u64,
+    steps: u64,
+    joint_power_sum_w: f64,
+    winding_power_sum_w: f64,
+    velocity_error_sum: f64,
+    velocity_error_sq_sum: f64,
+    fall_time_s: Option<f64>,
+    last_t_s: f64,
+}
+
+impl SummaryAccumulator {
+    /// An empty accumulator for a run of `scenario`.
+    pub fn new(scenario: &Scenario, sim: &CoupledSim) -> SummaryAccumulator {
+        SummaryAccumulator {
+            scenario: scenario.name.clone(),
+            mode: if scenario.environment.has_rig() {
+                "rig"
+            } else {
+                "ideal"
+            }
+            .to_owned(),
+            controller: sim.closed_loop().controller_name().to_owned(),
+            seed: scenario.sim.seed,
+            steps: 0,
+            joint_power_sum_w: 0.0,
+            winding_power_sum_w: 0.0,
+            velocity_error_sum: 0.0,
+            velocity_error_sq_sum: 0.0,
+            fall_time_s: None,
+            last_t_s: 0.0,
+        }
+    }
+
+    /// Add one control step.
+    pub fn push(&mut self, record: &StepRecord) {
+        self.steps += 1;
+        self.joint_power_sum_w += record.joint_power_w;
+        self.winding_power_sum_w += record.winding_power_w;
+        let e = (record.command[0] - record.actual[0]).hypot(record.command[1] - record.actual[1]);
+        self.velocity_error_sum += e;
+        self.velocity_error_sq_sum += e * e;
+        if record.fallen && self.fall_time_s.is_none() {
+            self.fall_time_s = Some(record.t_s);
+        }
+        self.last_t_s = record.t_s;
+    }
+
+    /// The summary, with the physics-step statistics of `sim` and the wall
+    /// time of the stepping loop.
+    pub fn finish(&self, sim: &CoupledSim, wall_s: f64) -> Summary {
+        let n = self.steps.max(1) as f64;
+        let mean_error = self.velocity_error_sum / n;
+        let var = (self.velocity_error_sq_sum / n - mean_error * mean_error).max(0.0);
+        let stats = sim.stats();
+        let (mean_offload, min_offload, max_offload) = if stats.rig_samples > 0 {
+            (
+                stats.offload_sum_n / stats.rig_samples as f64,
+                stats.offload_min_n,
+                stats.offload_max_n,
+            )
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let ground_mean_n = if stats.ground_samples > 0 {
+            stats.ground_load_sum_n / stats.ground_samples as f64
+        } else {
+            0.0
+        };
+        let duration_s = self.last_t_s;
+        let wall_s = wall_s.max(1e-9);
+        Summary {
+            scenario: self.scenario.clone(),
+            mode: self.mode.clone(),
+            controller: self.controller.clone(),
+            seed: self.seed,
+            duration_s,
+            physics_steps: stats.steps,
+            control_steps: self.steps,
+            fell: self.fall_time_s.is_some(),
+            fall_time_s: self.fall_time_s,
+            mean_power_w: (self.joint_power_sum_w + self.winding_power_sum_w) / n,
+            mean_joint_power_w: self.joint_power_sum_w / n,
+            mean_winding_power_w: self.winding_power_sum_w / n,
+            velocity_error_mean_mps: mean_error,
+            velocity_error_std_mps: var.sqrt(),
+            max_radial_offset_m: stats.max_radial_offset_m,
+            max_radial_error_n: stats.max_radial_error_n,
+            max_vertical_error_n: stats.max_vertical_error_n,
+            mean_offload_n: mean_offload,
+            min_offload_n: min_offload,
+            max_offload_n: max_offload,
+            required_offload_n: sim.required_offload_n(),
+            effective_gravity_mps2: ground_mean_n / sim.rigged_mass_kg(),
+            target_gravity_mps2: sim.target_gravity_mps2(),
+            rigged_mass_kg: sim.rigged_mass_kg(),
+            steps_per_s: stats.steps as f64 / wall_s,
+            real_time_factor: duration_s / wall_s,
+            wall_time_s: wall_s,
+            blow_up: None,
+        }
+    }
+}

@@ -1,0 +1,207 @@
+//! The files a run writes: `timeseries.csv` (one row per control step,
+//! flushed row by row so that a run that stops keeps every row so far) and
+//! `summary.json`.
+//!
+//! Columns of `timeseries.csv`, in order:
+//!
+//! - `t_s`;
+//! - base pose: `base_x_m`, `base_y_m`, `base_z_m`, `base_qw`, `base_qx`,
+//!   `base_qy`, `base_qz`, `base_roll_rad`, `base_pitch_rad`, `base_yaw_rad`;
+//! - base velocity (world): `base_vx_mps`, `base_vy_mps`, `base_vz_mps`,
+//!   `base_wx_radps`, `base_wy_radps`, `base_wz_radps`;
+//! - commanded and actual heading-frame velocity: `cmd_vx_mps`, `cmd_vy_mps`,
+//!   `cmd_yaw_rate_radps`, `act_vx_mps`, `act_vy_mps`, `act_yaw_rate_radps`;
+//! - per joint, by name: `q_<joint>_rad`, then `qd_<joint>_radps`, then
+//!   `tau_<joint>_nm`;
+//! - power: `joint_power_w`, `winding_power_w`, `power_w`;
+//! - rope: `rope_tension_n`, `spring_tension_n`, `spring_extension_m`,
+//!   `spring_velocity_mps`, `rope_angle_rad`, `radial_offset_m` (r),
+//!   `radial_error_n` (F_r), `vertical_error_n` (F_z), `offload_n`;
+//! - gantry: `gantry_x_m`, `gantry_y_m`, `gantry_vx_mps`, `gantry_vy_mps`;
+//! - per foot, by link name: `contact_<foot>` (0 or 1), then
+//!   `ground_load_n`, `fallen` (0 or 1).
+//!
+//! Rope and gantry cells are empty in mode `ideal`.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::SimError;
+use super::coupled::StepRecord;
+use super::metrics::Summary;
+
+/// Names of the rope columns, in order.
+pub const ROPE_COLUMNS: [&str; 9] = [
+    "rope_tension_n",
+    "spring_tension_n",
+    "spring_extension_m",
+    "spring_velocity_mps",
+    "rope_angle_rad",
+    "radial_offset_m",
+    "radial_error_n",
+    "vertical_error_n",
+    "offload_n",
+];
+
+/// Names of the gantry columns, in order.
+pub const GANTRY_COLUMNS: [&str; 4] =
+    ["gantry_x_m", "gantry_y_m", "gantry_vx_mps", "gantry_vy_mps"];
+
+/// The header of `timeseries.csv` for these joints and feet.
+pub fn timeseries_header(joint_names: &[String], foot_names: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = [
+        "t_s",
+        "base_x_m",
+        "base_y_m",
+        "base_z_m",
+        "base_qw",
+        "base_qx",
+        "base_qy",
+        "base_qz",
+        "base_roll_rad",
+        "base_pitch_rad",
+        "base_yaw_rad",
+        "base_vx_mps",
+        "base_vy_mps",
+        "base_vz_mps",
+        "base_wx_radps",
+        "base_wy_radps",
+        "base_wz_radps",
+        "cmd_vx_mps",
+        "cmd_vy_mps",
+        "cmd_yaw_rate_radps",
+        "act_vx_mps",
+        "act_vy_mps",
+        "act_yaw_rate_radps",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for (prefix, unit) in [("q", "rad"), ("qd", "radps"), ("tau", "nm")] {
+        h.extend(joint_names.iter().map(|j| format!("{prefix}_{j}_{unit}")));
+    }
+    h.extend(["joint_power_w", "winding_power_w", "power_w"].map(String::from));
+    h.extend(ROPE_COLUMNS.map(String::from));
+    h.extend(GANTRY_COLUMNS.map(String::from));
+    h.extend(foot_names.iter().map(|f| format!("contact_{f}")));
+    h.extend(["ground_load_n", "fallen"].map(String::from));
+    h
+}
+
+/// Writes `timeseries.csv` one row at a time.
+pub struct TimeseriesWriter {
+    path: PathBuf,
+    writer: csv::Writer<BufWriter<File>>,
+    row: Vec<String>,
+}
+
+impl TimeseriesWriter {
+    /// Create the file and write the header.
+    pub fn create(
+        path: &Path,
+        joint_names: &[String],
+        foot_names: &[String],
+    ) -> Result<TimeseriesWriter, SimError> {
+        let io = |source| SimError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        let file = File::create(path).map_err(io)?;
+        let mut writer = csv::Writer::from_writer(BufWriter::new(file));
+        let header = timeseries_header(joint_names, foot_names);
+        writer
+            .write_record(&header)
+            .map_err(|e| csv_error(path, e))?;
+        writer.flush().map_err(io)?;
+        Ok(TimeseriesWriter {
+            path: path.to_owned(),
+            writer,
+            row: Vec::with_capacity(header.len()),
+        })
+    }
+
+    /// Append one control step and flush it to the file.
+    pub fn write(&mut self, r: &StepRecord) -> Result<(), SimError> {
+        let row = &mut self.row;
+        row.clear();
+        let mut push = |x: f64| row.push(format!("{x}"));
+        push(r.t_s);
+        r.base_position_m.iter().for_each(|&x| push(x));
+        r.base_quat_wxyz.iter().for_each(|&x| push(x));
+        r.base_rpy_rad.iter().for_each(|&x| push(x));
+        r.base_lin_vel_world_mps.iter().for_each(|&x| push(x));
+        r.base_ang_vel_world_radps.iter().for_each(|&x| push(x));
+        r.command.iter().for_each(|&x| push(x));
+        r.actual.iter().for_each(|&x| push(x));
+        r.q_rad.iter().for_each(|&x| push(x));
+        r.qd_radps.iter().for_each(|&x| push(x));
+        r.tau_nm.iter().for_each(|&x| push(x));
+        push(r.joint_power_w);
+        push(r.winding_power_w);
+        push(r.power_w());
+        match &r.rig {
+            Some(s) => {
+                for x in [
+                    s.tension_robot_n,
+                    s.tension_spring_n,
+                    s.spring_extension_m,
+                    s.spring_velocity_mps,
+                    s.rope_angle_rad,
+                    s.radial_offset_m,
+                    s.radial_error_n,
+                    s.vertical_error_n,
+                    s.offload_n,
+                    s.gantry_position_m[0],
+                    s.gantry_position_m[1],
+                    s.gantry_velocity_mps[0],
+                    s.gantry_velocity_mps[1],
+                ] {
+                    push(x);
+                }
+            }
+            None => {
+                for _ in 0..ROPE_COLUMNS.len() + GANTRY_COLUMNS.len() {
+                    row.push(String::new());
+                }
+            }
+        }
+        for &c in &r.foot_contacts {
+            row.push(if c { "1" } else { "0" }.to_owned());
+        }
+        row.push(format!("{}", r.ground_load_n));
+        row.push(if r.fallen { "1" } else { "0" }.to_owned());
+        self.writer
+            .write_record(&*row)
+            .map_err(|e| csv_error(&self.path, e))?;
+        self.flush()
+    }
+
+    /// Flush what is written to the file.
+    pub fn flush(&mut self) -> Result<(), SimError> {
+        self.writer.flush().map_err(|source| SimError::Io {
+            path: self.path.clone(),
+            source,
+        })
+    }
+}
+
+fn csv_error(path: &Path, e: csv::Error) -> SimError {
+    SimError::Io {
+        path: path.to_owned(),
+        source: std::io::Error::other(e.to_string()),
+    }
+}
+
+/// Write `summary.json` (pretty-printed, one key per line).
+pub fn write_summary(path: &Path, summary: &Summary) -> Result<(), SimError> {
+    let io = |source| SimError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let text = serde_json::to_string_pretty(summary)
+        .map_err(|e| io(std::io::Error::other(e.to_string())))?;
+    let mut file = File::create(path).map_err(io)?;
+    file.write_all(text.as_bytes()).map_err(io)?;
+    file.write_all(b"\n").map_err(io)
+}
