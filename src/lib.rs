@@ -1,14 +1,15 @@
 //! offload-twin: the coupled rig + robot simulation, scenarios and the command
 //! line behind the `offload-twin` binary.
 
-pub mod cli;
 pub mod calibrate;
 pub mod calibrate_cmd;
+pub mod check_cmd;
+pub mod cli;
+pub mod errors_cmd;
 pub mod identify_cmd;
 pub mod record;
-pub mod scenario;
-pub mod check_cmd;
-pub mod errors_cmd;
 pub mod robot_cmd;
-pub mod sim;
 pub mod run_cmd;
+pub mod scenario;
+pub mod sim;
+pub mod sweep;

@@ -1,0 +1,28 @@
+//! Design studies at scale: a study file names a base scenario and axes of
+//! dotted scenario paths; a sweep runs every combination in parallel and
+//! appends one row per finished run to `results.csv`.
+//!
+//! - [`study`]: the study file and the expansion of its axes (lists, ranges,
+//!   seeded random samples; grid or zip);
+//! - [`runner`]: validation of every run before any starts, sharding
+//!   (`--shard K/N`), the parallel runner with its progress bar, resume;
+//! - [`results`]: the `results.csv` format, appended and flushed row by row;
+//! - [`merge`]: combining the shards' folders.
+//!
+//! The runner takes the run as a function, so the machinery does not depend
+//! on the simulation; `sweep_cmd` passes the coupled simulation and the
+//! metrics of [`crate::gap::metrics`]. Usage: `docs/studies.md`.
+
+pub mod error;
+pub mod merge;
+pub mod results;
+pub mod runner;
+pub mod study;
+
+pub use error::SweepError;
+pub use merge::{MergeReport, merge};
+pub use results::{Header, Metrics, RESULTS_FILE, Results, ResultsWriter, Row};
+pub use runner::{
+    MANIFEST_FILE, Manifest, PreparedRun, Shard, SweepOptions, SweepReport, prepare, run_sweep,
+};
+pub use study::{Axis, Combine, PlotKind, PlotSpec, RunSpec, Study};

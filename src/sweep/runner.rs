@@ -1,0 +1,620 @@
+//! Running a study: validate every run, skip the finished ones on resume,
+//! run the rest in parallel (rayon) with a progress bar (indicatif), and
+//! append each row to `results.csv` the moment its run finishes.
+//!
+//! The runner does not know what a run is: it is handed a function from a
+//! validated [`Scenario`] to its metrics, so the machinery is tested with a
+//! cheap stand-in and used with the coupled simulation.
+
+use std::collections::BTreeSet;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::error::SweepError;
+use super::results::{Header, Metrics, RESULTS_FILE, ResultsWriter};
+use super::study::{PlotSpec, RunSpec, Study, cell_text};
+use crate::scenario::Scenario;
+
+/// Name of the manifest a sweep writes beside `results.csv`.
+pub const MANIFEST_FILE: &str = "sweep.json";
+
+/// A deterministic part of a study: run `run_id` belongs to shard
+/// `run_id % count`. Indices are 0-based, as Slurm's
+/// `SLURM_ARRAY_TASK_ID` (with `--array=0-N-1`) and Kubernetes'
+/// `JOB_COMPLETION_INDEX` are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This shard, in `0..count`.
+    pub index: usize,
+    /// Number of shards, at least 1.
+    pub count: usize,
+}
+
+impl Default for Shard {
+    /// The whole study.
+    fn default() -> Self {
+        Shard { index: 0, count: 1 }
+    }
+}
+
+impl Shard {
+    /// Parse `K/N` (0 ≤ K < N).
+    pub fn parse(arg: &str) -> Result<Shard, SweepError> {
+        let bad = |message: String| SweepError::Shard {
+            arg: arg.to_owned(),
+            message,
+        };
+        let (k, n) = arg
+            .split_once('/')
+            .ok_or_else(|| bad("expected `K/N`, e.g. `--shard 0/4`".to_owned()))?;
+        let index = k
+            .trim()
+            .parse::<usize>()
+            .map_err(|_| bad(format!("K `{k}` is not a whole number")))?;
+        let count = n
+            .trim()
+            .parse::<usize>()
+            .map_err(|_| bad(format!("N `{n}` is not a whole number")))?;
+        if count == 0 {
+            return Err(bad("N must be at least 1".to_owned()));
+        }
+        if index >= count {
+            return Err(bad(format!(
+                "K = {index} must be in 0..{count} (shards are numbered from 0)"
+            )));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether run `run_id` belongs to this shard.
+    pub fn contains(&self, run_id: usize) -> bool {
+        run_id % self.count == self.index
+    }
+
+    /// Whether this is the whole study.
+    pub fn is_whole(&self) -> bool {
+        self.count == 1
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// What `sweep.json` records: enough for `merge` and `plot` to read the
+/// results without the study file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Study name.
+    pub study: String,
+    /// What the study asks.
+    pub description: String,
+    /// The base scenario as resolved.
+    pub base: PathBuf,
+    /// Runs in the whole study.
+    pub run_count: usize,
+    /// The shard this folder holds.
+    pub shard: Shard,
+    /// Parameter columns.
+    pub params: Vec<String>,
+    /// Metric columns.
+    pub metrics: Vec<String>,
+    /// The study's plots.
+    pub plots: Vec<PlotSpec>,
+}
+
+impl Manifest {
+    /// Read `DIR/sweep.json`.
+    pub fn read(dir: &Path) -> Result<Manifest, SweepError> {
+        let path = dir.join(MANIFEST_FILE);
+        let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        serde_json::from_str(&text).map_err(|e| SweepError::Results {
+            path,
+            message: format!("not a sweep manifest: {e}"),
+        })
+    }
+
+    /// Write `DIR/sweep.json`.
+    pub fn write(&self, dir: &Path) -> Result<(), SweepError> {
+        let path = dir.join(MANIFEST_FILE);
+        let text = serde_json::to_string_pretty(self).map_err(|e| SweepError::Results {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        std::fs::write(&path, text + "\n").map_err(|source| SweepError::Io { path, source })
+    }
+
+    /// The results header.
+    pub fn header(&self) -> Header {
+        Header {
+            params: self.params.clone(),
+            metrics: self.metrics.clone(),
+        }
+    }
+}
+
+/// A run with its validated scenario.
+#[derive(Debug, Clone)]
+pub struct PreparedRun {
+    /// Which run.
+    pub spec: RunSpec,
+    /// Its scenario, with every override applied and validated.
+    pub scenario: Scenario,
+}
+
+/// Build and validate the scenario of every run of the study (all shards,
+/// so that a typo fails on every node alike), and keep those of `shard`.
+/// Any invalid run fails the whole preparation, listing every invalid run.
+/// `extra` are command-line `--set` overrides applied last.
+pub fn prepare(
+    study: &Study,
+    shard: Shard,
+    extra: &[String],
+) -> Result<Vec<PreparedRun>, SweepError> {
+    let runs = study.runs();
+    let total = runs.len();
+    let checked: Vec<Result<PreparedRun, String>> = runs
+        .into_par_iter()
+        .map(|spec| {
+            let overrides = spec.overrides(study, extra);
+            match Scenario::open(Some(&study.base), &overrides) {
+                Ok(scenario) => Ok(PreparedRun { spec, scenario }),
+                Err(e) => Err(format!(
+                    "run {} ({}): {e}",
+                    spec.run_id,
+                    describe(study, &spec)
+                )),
+            }
+        })
+        .collect();
+    let mut errors = Vec::new();
+    let mut prepared = Vec::new();
+    for outcome in checked {
+        match outcome {
+            Ok(run) if shard.contains(run.spec.run_id) => prepared.push(run),
+            Ok(_) => {}
+            Err(message) => errors.push(message),
+        }
+    }
+    if !errors.is_empty() {
+        // The same mistake usually repeats on every run: show a few.
+        const SHOWN: usize = 5;
+        let more = errors.len().saturating_sub(SHOWN);
+        let mut shown: Vec<String> = errors.iter().take(SHOWN).cloned().collect();
+        if more > 0 {
+            shown.push(format!("… and {more} more"));
+        }
+        return Err(SweepError::InvalidRuns {
+            total,
+            errors: shown,
+        });
+    }
+    Ok(prepared)
+}
+
+/// `path=value, …` of a run, for messages.
+pub fn describe(study: &Study, spec: &RunSpec) -> String {
+    study
+        .axes
+        .iter()
+        .zip(&spec.values)
+        .map(|(a, v)| format!("{}={}", a.path, cell_text(v)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// How to run a sweep.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// Runs at the same time (rayon threads), at least 1.
+    pub jobs: usize,
+    /// Which part of the study.
+    pub shard: Shard,
+    /// Append to an existing `results.csv` and skip the runs it already has.
+    pub resume: bool,
+    /// With `resume`, run again the runs recorded as failed.
+    pub retry_failed: bool,
+    /// Draw a progress bar on standard error (when it is a terminal).
+    pub progress: bool,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            jobs: 1,
+            shard: Shard::default(),
+            resume: false,
+            retry_failed: false,
+            progress: false,
+        }
+    }
+}
+
+/// What a sweep did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepReport {
+    /// Runs in the whole study.
+    pub study_runs: usize,
+    /// Runs in this shard.
+    pub shard_runs: usize,
+    /// Runs skipped because `results.csv` had them.
+    pub skipped: usize,
+    /// Runs that ran now.
+    pub ran: usize,
+    /// Of those, how many failed.
+    pub failed: usize,
+    /// Wall time of the runs, s.
+    pub wall_s: f64,
+    /// The results file.
+    pub results: PathBuf,
+}
+
+/// Run the prepared runs of `study` with `run`, `opts.jobs` at a time, and
+/// append each row to `out_dir/results.csv` as it finishes. A run that
+/// returns an error or panics is recorded as failed and the sweep goes on.
+/// Without `resume`, an existing `results.csv` is an error (nothing is
+/// overwritten).
+pub fn run_sweep<F>(
+    study: &Study,
+    runs: Vec<PreparedRun>,
+    metric_names: &[String],
+    out_dir: &Path,
+    opts: &SweepOptions,
+    run: F,
+) -> Result<SweepReport, SweepError>
+where
+    F: Fn(&PreparedRun) -> Result<Metrics, String> + Sync,
+{
+    std::fs::create_dir_all(out_dir).map_err(|source| SweepError::Io {
+        path: out_dir.to_owned(),
+        source,
+    })?;
+    let manifest = Manifest {
+        study: study.name.clone(),
+        description: study.description.clone(),
+        base: study.base.clone(),
+        run_count: study.run_count(),
+        shard: opts.shard,
+        params: study.axis_paths(),
+        metrics: metric_names.to_vec(),
+        plots: study.plots.clone(),
+    };
+    let header = manifest.header();
+    let results_path = out_dir.join(RESULTS_FILE);
+    let (writer, done) = if results_path.exists() {
+        if !opts.resume {
+            return Err(SweepError::Results {
+                path: results_path,
+                message: "exists already; pass --resume to continue that sweep, or choose \
+                          another --out"
+                    .to_owned(),
+            });
+        }
+        let (writer, rows) = ResultsWriter::resume(&results_path, &header)?;
+        let done: BTreeSet<usize> = rows
+            .iter()
+            .filter(|r| r.is_ok() || !opts.retry_failed)
+            .map(|r| r.run_id)
+            .collect();
+        (writer, done)
+    } else {
+        (
+            ResultsWriter::create(&results_path, &header)?,
+            BTreeSet::new(),
+        )
+    };
+    manifest.write(out_dir)?;
+
+    let shard_runs = runs.len();
+    let todo: Vec<PreparedRun> = runs
+        .into_iter()
+        .filter(|r| !done.contains(&r.spec.run_id))
+        .collect();
+    let skipped = shard_runs - todo.len();
+
+    let bar = if opts.progress {
+        ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    if let Ok(style) = ProgressStyle::with_template(
+        "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} runs, eta {eta} {msg}",
+    ) {
+        bar.set_style(style);
+    }
+    bar.set_prefix(study.name.clone());
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(|e| SweepError::Results {
+            path: results_path.clone(),
+            message: format!("cannot start {} worker threads: {e}", opts.jobs),
+        })?;
+    let writer = Mutex::new(writer);
+    let failed = Mutex::new(0usize);
+    let write_error: Mutex<Option<SweepError>> = Mutex::new(None);
+    let start = Instant::now();
+    pool.install(|| {
+        // One run per task, so that slow runs do not hold up a whole chunk.
+        todo.par_iter().with_max_len(1).for_each(|prepared| {
+            if write_error.lock().map(|e| e.is_some()).unwrap_or(true) {
+                return; // the results file is broken: stop starting runs
+            }
+            let outcome = match catch_unwind(AssertUnwindSafe(|| run(prepared))) {
+                Ok(outcome) => outcome,
+                Err(panic) => Err(format!("the run panicked: {}", panic_message(&panic))),
+            };
+            if let Err(message) = &outcome {
+                if let Ok(mut n) = failed.lock() {
+                    *n += 1;
+                }
+                bar.suspend(|| {
+                    eprintln!(
+                        "run {} ({}) failed: {message}",
+                        prepared.spec.run_id,
+                        describe(study, &prepared.spec)
+                    )
+                });
+            }
+            let params = prepared.spec.values.iter().map(|v| cell_text(v)).collect();
+            let row = header.row(prepared.spec.run_id, params, &outcome);
+            let appended = match writer.lock() {
+                Ok(mut w) => w.append(&row),
+                Err(_) => Err(SweepError::Results {
+                    path: results_path.clone(),
+                    message: "the writer was poisoned by a panic".to_owned(),
+                }),
+            };
+            if let Err(e) = appended {
+                if let Ok(mut slot) = write_error.lock() {
+                    slot.get_or_insert(e);
+                }
+            }
+            bar.inc(1);
+        });
+    });
+    bar.finish_and_clear();
+    if let Some(e) = write_error.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    Ok(SweepReport {
+        study_runs: study.run_count(),
+        shard_runs,
+        skipped,
+        ran: todo.len(),
+        failed: failed.into_inner().unwrap_or(0),
+        wall_s: start.elapsed().as_secs_f64(),
+        results: results_path,
+    })
+}
+
+/// The text of a panic payload.
+fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = panic.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = panic.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "(no message)".to_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::results::{Results, STATUS_FAILED};
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("offload-twin-runner-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    /// A study over two real scenario fields of a built-in scenario: the
+    /// scenario is really built and validated, only the run is a stand-in.
+    fn study() -> Study {
+        Study::from_str(
+            r#"
+            base = "magnecko-moon-rig-walk"
+            set = ["sim.duration_s=1.0"]
+            [[axis]]
+            path = "rig.mount.mount_height_m"
+            values = [1.2, 1.9, 3.0]
+            [[axis]]
+            path = "sim.seed"
+            values = [0, 1]
+            "#,
+            "test.toml",
+            "test",
+            None,
+        )
+        .unwrap()
+    }
+
+    /// Stand-in run: a metric read from the scenario, a failure at one height.
+    fn fake(run: &PreparedRun) -> Result<Metrics, String> {
+        let h = run.scenario.rig.mount.mount_height_m;
+        if h == 3.0 && run.scenario.sim.seed == 1 {
+            return Err("stand-in failure\nsecond line".to_owned());
+        }
+        Ok([
+            ("height_m".to_owned(), h),
+            ("seed".to_owned(), run.scenario.sim.seed as f64),
+        ]
+        .into())
+    }
+
+    fn metrics() -> Vec<String> {
+        vec!["height_m".into(), "seed".into()]
+    }
+
+    #[test]
+    fn shard_parse_accepts_k_of_n_and_names_the_problem() {
+        assert_eq!(Shard::parse("2/4").unwrap(), Shard { index: 2, count: 4 });
+        assert!(
+            Shard::parse("4/4")
+                .unwrap_err()
+                .to_string()
+                .contains("0..4")
+        );
+        assert!(
+            Shard::parse("1/0")
+                .unwrap_err()
+                .to_string()
+                .contains("at least 1")
+        );
+        assert!(Shard::parse("x").unwrap_err().to_string().contains("K/N"));
+    }
+
+    #[test]
+    fn shards_partition_the_study() {
+        let s = study();
+        let mut seen = Vec::new();
+        for k in 0..4 {
+            let shard = Shard { index: k, count: 4 };
+            let runs = prepare(&s, shard, &[]).unwrap();
+            // Deterministic: the same shard gives the same runs.
+            let again = prepare(&s, shard, &[]).unwrap();
+            assert_eq!(
+                runs.iter().map(|r| r.spec.run_id).collect::<Vec<_>>(),
+                again.iter().map(|r| r.spec.run_id).collect::<Vec<_>>()
+            );
+            seen.extend(runs.into_iter().map(|r| r.spec.run_id));
+        }
+        seen.sort();
+        assert_eq!(seen, (0..6).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn every_run_is_validated_before_any_starts() {
+        let s = Study::from_str(
+            r#"
+            base = "magnecko-moon-rig-walk"
+            [[axis]]
+            path = "rig.mount.mount_height_m"
+            values = [1.9, -1.0]
+            "#,
+            "t.toml",
+            "t",
+            None,
+        )
+        .unwrap();
+        let err = prepare(&s, Shard::default(), &[]).unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("1 of 2 runs"), "{text}");
+        assert!(text.contains("run 1"), "{text}");
+        assert!(text.contains("mount_height_m"), "{text}");
+    }
+
+    #[test]
+    fn failures_are_recorded_and_the_sweep_goes_on() {
+        let s = study();
+        let dir = temp_dir("failures");
+        let runs = prepare(&s, Shard::default(), &[]).unwrap();
+        let opts = SweepOptions {
+            jobs: 2,
+            ..SweepOptions::default()
+        };
+        let report = run_sweep(&s, runs, &metrics(), &dir, &opts, fake).unwrap();
+        assert_eq!((report.ran, report.failed, report.skipped), (6, 1, 0));
+        let results = Results::read(&dir.join(RESULTS_FILE), 2).unwrap();
+        assert_eq!(results.rows.len(), 6);
+        let failed: Vec<_> = results.rows.iter().filter(|r| !r.is_ok()).collect();
+        assert_eq!(failed.len(), 1);
+        assert_eq!(failed[0].run_id, 5);
+        assert_eq!(failed[0].status, STATUS_FAILED);
+        assert!(failed[0].error.contains("stand-in failure | second line"));
+        assert_eq!(failed[0].params, vec!["3.0", "1"]);
+        // Parameters and metrics agree row by row.
+        for row in results.rows.iter().filter(|r| r.is_ok()) {
+            assert_eq!(row.params[0].parse::<f64>(), row.metrics[0].parse::<f64>());
+        }
+        let manifest = Manifest::read(&dir).unwrap();
+        assert_eq!(manifest.run_count, 6);
+        assert_eq!(manifest.params, s.axis_paths());
+    }
+
+    #[test]
+    fn a_panicking_run_is_a_failed_row() {
+        let s = study();
+        let dir = temp_dir("panic");
+        let runs = prepare(&s, Shard { index: 0, count: 3 }, &[]).unwrap();
+        let report = run_sweep(&s, runs, &metrics(), &dir, &SweepOptions::default(), |r| {
+            if r.spec.run_id == 3 {
+                panic!("boom");
+            }
+            fake(r)
+        })
+        .unwrap();
+        assert_eq!((report.ran, report.failed), (2, 1));
+        let results = Results::read(&dir.join(RESULTS_FILE), 2).unwrap();
+        let row = results.rows.iter().find(|r| r.run_id == 3).unwrap();
+        assert!(row.error.contains("boom"), "{}", row.error);
+    }
+
+    #[test]
+    fn resume_skips_finished_runs_and_refuses_to_overwrite_without_it() {
+        let s = study();
+        let dir = temp_dir("resume");
+        // First session: only shard 0 of 2 is "finished" (as if killed).
+        let first = prepare(&s, Shard::default(), &[])
+            .unwrap()
+            .into_iter()
+            .filter(|r| r.spec.run_id % 2 == 0)
+            .collect();
+        run_sweep(&s, first, &metrics(), &dir, &SweepOptions::default(), fake).unwrap();
+
+        let all = prepare(&s, Shard::default(), &[]).unwrap();
+        let err = run_sweep(
+            &s,
+            all.clone(),
+            &metrics(),
+            &dir,
+            &SweepOptions::default(),
+            fake,
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("--resume"), "{err}");
+
+        let ran = Mutex::new(Vec::new());
+        let opts = SweepOptions {
+            resume: true,
+            jobs: 2,
+            ..SweepOptions::default()
+        };
+        let report = run_sweep(&s, all.clone(), &metrics(), &dir, &opts, |r| {
+            ran.lock().unwrap().push(r.spec.run_id);
+            fake(r)
+        })
+        .unwrap();
+        let mut ran = ran.into_inner().unwrap();
+        ran.sort();
+        assert_eq!(ran, vec![1, 3, 5]);
+        assert_eq!((report.skipped, report.ran), (3, 3));
+        let results = Results::read(&dir.join(RESULTS_FILE), 2).unwrap();
+        assert_eq!(results.rows.len(), 6);
+
+        // Resuming again runs nothing; with retry_failed the failed run 5 again.
+        let report = run_sweep(&s, all.clone(), &metrics(), &dir, &opts, fake).unwrap();
+        assert_eq!(report.ran, 0);
+        let retry = SweepOptions {
+            retry_failed: true,
+            ..opts
+        };
+        let report = run_sweep(&s, all, &metrics(), &dir, &retry, fake).unwrap();
+        assert_eq!(report.ran, 1);
+    }
+}

@@ -1,0 +1,695 @@
+//! The study file: a base scenario, fixed overrides, the axes to sweep and
+//! the plots to draw.
+//!
+//! ```toml
+//! name = "mount-height"                       # default: the file name
+//! description = "max F_r against the guide height"
+//! base = "../magnecko-moon-rig-walk.toml"      # relative to this file, or a built-in name
+//! set = ["sim.duration_s=4.0"]                 # applied to every run
+//! combine = "grid"                             # or "zip"
+//!
+//! [[axis]]
+//! path = "rig.mount.mount_height_m"            # a dotted scenario path, as for --set
+//! range = { start = 1.2, stop = 3.0, count = 7 }
+//!
+//! [[plot]]
+//! x = "rig.mount.mount_height_m"
+//! y = ["max_radial_error_n"]
+//! ```
+//!
+//! An axis gives its values in exactly one of three ways: `values = [...]`
+//! (any TOML values: numbers, strings, booleans), `range = { start, stop,
+//! count }` or `range = { start, stop, step }` (both ends included), or
+//! `random = { min, max, count, seed }` (uniform samples, `log = true` for
+//! log-uniform). The fields are documented in `docs/studies.md`.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::error::SweepError;
+
+/// Most runs one study may expand to: a guard against a typo such as
+/// `count = 10000` on three grid axes.
+pub const MAX_RUNS: usize = 100_000;
+
+/// How the axes combine into runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Combine {
+    /// Every combination of the axes' values (cartesian product; the last
+    /// axis varies fastest).
+    #[default]
+    Grid,
+    /// The i-th run takes the i-th value of every axis; all axes must have
+    /// the same length (a Monte Carlo design with `random` axes).
+    Zip,
+}
+
+/// An inclusive range of numbers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeSpec {
+    /// First value (in the axis's unit).
+    pub start: f64,
+    /// Last value, included (in the axis's unit).
+    pub stop: f64,
+    /// Number of values, evenly spaced, both ends included; at least 2
+    /// (1 gives `start` alone). Exactly one of `count` and `step`.
+    #[serde(default)]
+    pub count: Option<usize>,
+    /// Spacing between values; positive. `stop` is included when it lies on
+    /// the grid (within 1e-9 of a step).
+    #[serde(default)]
+    pub step: Option<f64>,
+}
+
+/// Uniform random samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomSpec {
+    /// Lower bound (in the axis's unit).
+    pub min: f64,
+    /// Upper bound (in the axis's unit); above `min`.
+    pub max: f64,
+    /// Number of samples, at least 1.
+    pub count: usize,
+    /// Seed of the generator (SplitMix64): the same seed gives the same
+    /// samples on every machine. Default 0.
+    #[serde(default)]
+    pub seed: u64,
+    /// Sample log-uniformly (both bounds positive). Default false.
+    #[serde(default)]
+    pub log: bool,
+}
+
+/// One axis of the study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpec {
+    /// Dotted scenario path, as for `--set` (`rig.guide.friction_coefficient`,
+    /// `command.schedule[0].vx_mps`).
+    pub path: String,
+    /// Explicit values.
+    #[serde(default)]
+    pub values: Option<Vec<toml::Value>>,
+    /// An evenly spaced range.
+    #[serde(default)]
+    pub range: Option<RangeSpec>,
+    /// Random samples.
+    #[serde(default)]
+    pub random: Option<RandomSpec>,
+}
+
+/// Kind of plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlotKind {
+    /// Points joined by lines, sorted by x (numeric x only; one line per
+    /// group).
+    #[default]
+    Line,
+    /// Points only; a text x (e.g. a gantry mode) is spread over categories.
+    Scatter,
+    /// Histogram of the first `y` column (x is ignored).
+    Histogram,
+}
+
+/// A plot `sweep` draws when it is done (or `plot` draws later).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlotSpec {
+    /// Column on the x axis: an axis path or a metric.
+    #[serde(default)]
+    pub x: String,
+    /// Columns on the y axis (one series each), metrics or paths.
+    pub y: Vec<String>,
+    /// Column that splits the points into one series per value (e.g. an axis
+    /// path). Default none.
+    #[serde(default)]
+    pub group: Option<String>,
+    /// Line, scatter or histogram. Default line.
+    #[serde(default)]
+    pub kind: PlotKind,
+    /// PNG file name in the output folder. Default `plot-N.png`.
+    #[serde(default)]
+    pub file: Option<String>,
+    /// Title. Default: the study's description.
+    #[serde(default)]
+    pub title: Option<String>,
+}
+
+/// A study file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    /// Name of the study. Default: the file name without `.toml`.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// What the study asks. Default empty.
+    #[serde(default)]
+    pub description: String,
+    /// The base scenario: a file relative to the study file's folder, or the
+    /// name of a built-in scenario.
+    pub base: String,
+    /// Overrides applied to every run before the axes, as for `--set`.
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// How the axes combine. Default grid.
+    #[serde(default)]
+    pub combine: Combine,
+    /// The axes, in order; at least one.
+    #[serde(default)]
+    pub axis: Vec<AxisSpec>,
+    /// Plots to draw when the sweep is done.
+    #[serde(default)]
+    pub plot: Vec<PlotSpec>,
+}
+
+/// An axis expanded to its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// Dotted scenario path.
+    pub path: String,
+    /// The values, each as TOML value text for `--set` (`1.5`, `"passive"`).
+    pub values: Vec<String>,
+}
+
+/// A study, read and expanded.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// Name of the study.
+    pub name: String,
+    /// What the study asks.
+    pub description: String,
+    /// The base scenario as resolved: a path, or a built-in name.
+    pub base: PathBuf,
+    /// Overrides applied to every run before the axes.
+    pub set: Vec<String>,
+    /// How the axes combine.
+    pub combine: Combine,
+    /// The axes with their values.
+    pub axes: Vec<Axis>,
+    /// The plots.
+    pub plots: Vec<PlotSpec>,
+}
+
+/// One run of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSpec {
+    /// Index of the run in the study's full expansion (0-based); stable for
+    /// a given study file, so it identifies the run across shards and resumes.
+    pub run_id: usize,
+    /// One value per axis, in axis order, as TOML value text.
+    pub values: Vec<String>,
+}
+
+impl RunSpec {
+    /// The `--set` overrides of this run: the study's fixed ones, then one per
+    /// axis, then `extra` (the command line's, which win).
+    pub fn overrides(&self, study: &Study, extra: &[String]) -> Vec<String> {
+        let mut overrides = study.set.clone();
+        overrides.extend(
+            study
+                .axes
+                .iter()
+                .zip(&self.values)
+                .map(|(axis, value)| format!("{}={}", axis.path, value)),
+        );
+        overrides.extend(extra.iter().cloned());
+        overrides
+    }
+}
+
+impl Study {
+    /// Read and expand the study file at `path`.
+    pub fn load(path: &Path) -> Result<Study, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SweepError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Study::from_str(&text, &path.display().to_string(), &name, path.parent())
+    }
+
+    /// Read and expand study text. `origin` names it in errors;
+    /// `default_name` is the name when the text gives none; the base scenario
+    /// is looked up relative to `base_dir`.
+    pub fn from_str(
+        text: &str,
+        origin: &str,
+        default_name: &str,
+        base_dir: Option<&Path>,
+    ) -> Result<Study, SweepError> {
+        let file: StudyFile = toml::from_str(text).map_err(|e| SweepError::Study {
+            origin: origin.to_owned(),
+            message: e.to_string(),
+        })?;
+        let bad = |message: String| SweepError::Study {
+            origin: origin.to_owned(),
+            message,
+        };
+        if file.axis.is_empty() {
+            return Err(bad("a study needs at least one `[[axis]]`".to_owned()));
+        }
+        let mut axes = Vec::with_capacity(file.axis.len());
+        for (i, spec) in file.axis.iter().enumerate() {
+            let values =
+                expand_axis(spec).map_err(|m| bad(format!("axis[{i}] `{}`: {m}", spec.path)))?;
+            if axes.iter().any(|a: &Axis| a.path == spec.path) {
+                return Err(bad(format!(
+                    "axis[{i}]: path `{}` is swept twice",
+                    spec.path
+                )));
+            }
+            axes.push(Axis {
+                path: spec.path.clone(),
+                values,
+            });
+        }
+        let run_count = match file.combine {
+            Combine::Grid => axes
+                .iter()
+                .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+                .unwrap_or(usize::MAX),
+            Combine::Zip => {
+                let n = axes[0].values.len();
+                if let Some(a) = axes.iter().find(|a| a.values.len() != n) {
+                    return Err(bad(format!(
+                        "combine = \"zip\" needs axes of equal length: `{}` has {} values, \
+                         `{}` has {}",
+                        axes[0].path,
+                        n,
+                        a.path,
+                        a.values.len()
+                    )));
+                }
+                n
+            }
+        };
+        if run_count > MAX_RUNS {
+            return Err(bad(format!(
+                "the axes expand to {run_count} runs; at most {MAX_RUNS} are allowed"
+            )));
+        }
+        for (i, plot) in file.plot.iter().enumerate() {
+            if plot.y.is_empty() {
+                return Err(bad(format!("plot[{i}]: `y` names no column")));
+            }
+            if plot.kind != PlotKind::Histogram && plot.x.is_empty() {
+                return Err(bad(format!("plot[{i}]: `x` names no column")));
+            }
+        }
+        let base = match base_dir {
+            Some(dir) if !dir.join(&file.base).exists() && !Path::new(&file.base).exists() => {
+                // Not a file: a built-in scenario's name, resolved by Scenario::open.
+                PathBuf::from(&file.base)
+            }
+            Some(dir) => dir.join(&file.base),
+            None => PathBuf::from(&file.base),
+        };
+        Ok(Study {
+            name: file.name.unwrap_or_else(|| default_name.to_owned()),
+            description: file.description,
+            base,
+            set: file.set,
+            combine: file.combine,
+            axes,
+            plots: file.plot,
+        })
+    }
+
+    /// Number of runs of the whole study.
+    pub fn run_count(&self) -> usize {
+        match self.combine {
+            Combine::Grid => self.axes.iter().map(|a| a.values.len()).product(),
+            Combine::Zip => self.axes.first().map_or(0, |a| a.values.len()),
+        }
+    }
+
+    /// Every run of the study, in `run_id` order.
+    pub fn runs(&self) -> Vec<RunSpec> {
+        (0..self.run_count()).map(|i| self.run(i)).collect()
+    }
+
+    /// The run with index `run_id` (< [`Study::run_count`]).
+    pub fn run(&self, run_id: usize) -> RunSpec {
+        let values = match self.combine {
+            Combine::Zip => self.axes.iter().map(|a| a.values[run_id].clone()).collect(),
+            Combine::Grid => {
+                // Mixed radix, last axis fastest.
+                let mut rest = run_id;
+                let mut values = vec![String::new(); self.axes.len()];
+                for (slot, axis) in values.iter_mut().zip(&self.axes).rev() {
+                    let n = axis.values.len();
+                    *slot = axis.values[rest % n].clone();
+                    rest /= n;
+                }
+                values
+            }
+        };
+        RunSpec { run_id, values }
+    }
+
+    /// The axis paths, in order (the parameter columns of `results.csv`).
+    pub fn axis_paths(&self) -> Vec<String> {
+        self.axes.iter().map(|a| a.path.clone()).collect()
+    }
+}
+
+/// Expand one axis into TOML value texts.
+fn expand_axis(spec: &AxisSpec) -> Result<Vec<String>, String> {
+    let given = [
+        spec.values.is_some(),
+        spec.range.is_some(),
+        spec.random.is_some(),
+    ];
+    if given.iter().filter(|g| **g).count() != 1 {
+        return Err("give exactly one of `values`, `range` and `random`".to_owned());
+    }
+    let values: Vec<String> = if let Some(values) = &spec.values {
+        values.iter().map(value_text).collect::<Result<_, _>>()?
+    } else if let Some(range) = &spec.range {
+        expand_range(range)?.into_iter().map(float_text).collect()
+    } else if let Some(random) = &spec.random {
+        expand_random(random)?.into_iter().map(float_text).collect()
+    } else {
+        Vec::new()
+    };
+    if values.is_empty() {
+        return Err("the axis has no values".to_owned());
+    }
+    Ok(values)
+}
+
+/// `start..=stop` by count or step.
+pub fn expand_range(range: &RangeSpec) -> Result<Vec<f64>, String> {
+    if !(range.start.is_finite() && range.stop.is_finite()) {
+        return Err(format!(
+            "range start {} and stop {} must be finite numbers",
+            range.start, range.stop
+        ));
+    }
+    match (range.count, range.step) {
+        (Some(count), None) => {
+            if count == 0 {
+                return Err("range count is 0; expected at least 1".to_owned());
+            }
+            if count == 1 {
+                return Ok(vec![range.start]);
+            }
+            let span = range.stop - range.start;
+            Ok((0..count)
+                .map(|i| range.start + span * i as f64 / (count - 1) as f64)
+                .collect())
+        }
+        (None, Some(step)) => {
+            if !(step.is_finite() && step > 0.0) {
+                return Err(format!("range step {step} must be a positive number"));
+            }
+            if range.stop < range.start {
+                return Err(format!(
+                    "range stop {} is below start {}; with `step` it must not be",
+                    range.stop, range.start
+                ));
+            }
+            let n = ((range.stop - range.start) / step + 1e-9).floor() as usize + 1;
+            if n > MAX_RUNS {
+                return Err(format!("range has {n} values; at most {MAX_RUNS}"));
+            }
+            Ok((0..n).map(|i| range.start + step * i as f64).collect())
+        }
+        _ => Err("give exactly one of range `count` and `step`".to_owned()),
+    }
+}
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, portable generator, enough
+/// for choosing sample points, and the same on every platform.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1) with 53 bits.
+    fn next_unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `count` uniform (or log-uniform) samples in [min, max).
+pub fn expand_random(random: &RandomSpec) -> Result<Vec<f64>, String> {
+    if !(random.min.is_finite() && random.max.is_finite() && random.max > random.min) {
+        return Err(format!(
+            "random needs finite min < max; got min {} and max {}",
+            random.min, random.max
+        ));
+    }
+    if random.count == 0 || random.count > MAX_RUNS {
+        return Err(format!(
+            "random count {} is outside [1, {MAX_RUNS}]",
+            random.count
+        ));
+    }
+    if random.log && random.min <= 0.0 {
+        return Err(format!("log = true needs min > 0; got min {}", random.min));
+    }
+    let mut rng = SplitMix64(random.seed);
+    Ok((0..random.count)
+        .map(|_| {
+            let u = rng.next_unit();
+            if random.log {
+                (random.min.ln() + u * (random.max.ln() - random.min.ln())).exp()
+            } else {
+                random.min + u * (random.max - random.min)
+            }
+        })
+        .collect())
+}
+
+/// A number as TOML float text that reads back to the same `f64` (`1.0`,
+/// `0.15`, `1e-7`).
+pub fn float_text(x: f64) -> String {
+    // `{:?}` is the shortest text that reads back exactly and always has a
+    // `.` or an exponent, so TOML reads a float.
+    format!("{x:?}")
+}
+
+/// A TOML value as the text of a `--set` value.
+fn value_text(value: &toml::Value) -> Result<String, String> {
+    match value {
+        toml::Value::Float(x) if !x.is_finite() => Err(format!("value {x} is not a finite number")),
+        toml::Value::Float(x) => Ok(float_text(*x)),
+        toml::Value::String(s) => {
+            serde_json::to_string(s).map_err(|e| format!("string {s:?}: {e}"))
+        }
+        other => Ok(other.to_string()),
+    }
+}
+
+/// The text of a `--set` value as it goes into a CSV cell: strings without
+/// their quotes, everything else as written.
+pub fn cell_text(value_text: &str) -> String {
+    serde_json::from_str::<String>(value_text).unwrap_or_else(|_| value_text.to_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn study(text: &str) -> Result<Study, SweepError> {
+        Study::from_str(text, "test.toml", "test", None)
+    }
+
+    #[test]
+    fn grid_is_the_cartesian_product_last_axis_fastest() {
+        let s = study(
+            r#"
+            base = "magnecko-moon-rig-walk"
+            [[axis]]
+            path = "a"
+            values = [1, 2]
+            [[axis]]
+            path = "b"
+            values = ["x", "y", "z"]
+            "#,
+        )
+        .unwrap();
+        assert_eq!(s.run_count(), 6);
+        let runs = s.runs();
+        assert_eq!(runs[0].values, vec!["1", "\"x\""]);
+        assert_eq!(runs[1].values, vec!["1", "\"y\""]);
+        assert_eq!(runs[3].values, vec!["2", "\"x\""]);
+        assert_eq!(runs[5].values, vec!["2", "\"z\""]);
+        // Every combination exactly once.
+        let mut all: Vec<_> = runs.iter().map(|r| r.values.join(",")).collect();
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), 6);
+    }
+
+    #[test]
+    fn zip_pairs_axes_and_rejects_unequal_lengths() {
+        let s = study(
+            r#"
+            base = "b"
+            combine = "zip"
+            [[axis]]
+            path = "a"
+            values = [1.0, 2.0]
+            [[axis]]
+            path = "b"
+            random = { min = 0.0, max = 1.0, count = 2, seed = 3 }
+            "#,
+        )
+        .unwrap();
+        assert_eq!(s.run_count(), 2);
+        assert_eq!(s.run(1).values[0], "2.0");
+        let err = study(
+            r#"
+            base = "b"
+            combine = "zip"
+            [[axis]]
+            path = "a"
+            values = [1.0, 2.0]
+            [[axis]]
+            path = "b"
+            values = [1.0]
+            "#,
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("equal length"), "{err}");
+    }
+
+    #[test]
+    fn range_by_count_includes_both_ends() {
+        let v = expand_range(&RangeSpec {
+            start: 1.2,
+            stop: 3.0,
+            count: Some(7),
+            step: None,
+        })
+        .unwrap();
+        assert_eq!(v.len(), 7);
+        assert_eq!(v[0], 1.2);
+        assert!((v[6] - 3.0).abs() < 1e-12);
+        assert!((v[1] - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn range_by_step_includes_stop_on_the_grid() {
+        let v = expand_range(&RangeSpec {
+            start: 0.0,
+            stop: 0.3,
+            count: None,
+            step: Some(0.1),
+        })
+        .unwrap();
+        assert_eq!(v.len(), 4);
+        assert!((v[3] - 0.3).abs() < 1e-12);
+        assert!(
+            expand_range(&RangeSpec {
+                start: 0.0,
+                stop: 1.0,
+                count: None,
+                step: Some(-0.1)
+            })
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn random_samples_are_reproducible_and_in_bounds() {
+        let spec = RandomSpec {
+            min: 0.05,
+            max: 0.15,
+            count: 200,
+            seed: 42,
+            log: false,
+        };
+        let a = expand_random(&spec).unwrap();
+        let b = expand_random(&spec).unwrap();
+        assert_eq!(a, b);
+        assert!(a.iter().all(|x| (0.05..0.15).contains(x)));
+        // Roughly uniform: the mean of 200 samples is near the middle.
+        let mean = a.iter().sum::<f64>() / a.len() as f64;
+        assert!((mean - 0.10).abs() < 0.01, "mean {mean}");
+        let other = expand_random(&RandomSpec { seed: 43, ..spec }).unwrap();
+        assert_ne!(a, other);
+    }
+
+    #[test]
+    fn log_random_needs_positive_bounds() {
+        let spec = RandomSpec {
+            min: 0.0,
+            max: 1.0,
+            count: 3,
+            seed: 0,
+            log: true,
+        };
+        assert!(expand_random(&spec).unwrap_err().contains("min > 0"));
+        let v = expand_random(&RandomSpec { min: 1e-3, ..spec }).unwrap();
+        assert!(v.iter().all(|x| (1e-3..1.0).contains(x)));
+    }
+
+    #[test]
+    fn an_axis_needs_exactly_one_source_of_values() {
+        let err = study(
+            r#"
+            base = "b"
+            [[axis]]
+            path = "a"
+            values = [1]
+            range = { start = 0.0, stop = 1.0, count = 2 }
+            "#,
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("exactly one"), "{err}");
+        let err = study("base = \"b\"\n").unwrap_err();
+        assert!(err.to_string().contains("at least one"), "{err}");
+        let err = study("base = \"b\"\n[[axis]]\npath = \"a\"\nvalue = [1]\n").unwrap_err();
+        assert!(err.to_string().contains("value"), "{err}");
+    }
+
+    #[test]
+    fn overrides_put_axes_after_fixed_sets_and_the_command_line_last() {
+        let s = study(
+            r#"
+            base = "b"
+            set = ["sim.duration_s=2.0"]
+            [[axis]]
+            path = "rig.gantry.mode"
+            values = ["passive"]
+            "#,
+        )
+        .unwrap();
+        let o = s.run(0).overrides(&s, &["sim.seed=3".to_owned()]);
+        assert_eq!(
+            o,
+            vec![
+                "sim.duration_s=2.0",
+                "rig.gantry.mode=\"passive\"",
+                "sim.seed=3"
+            ]
+        );
+        assert_eq!(cell_text("\"passive\""), "passive");
+        assert_eq!(cell_text("1.5"), "1.5");
+    }
+
+    #[test]
+    fn float_text_reads_back_as_the_same_float() {
+        for x in [1.0, 0.1, 1e-7, 2.5e10, -3.25] {
+            let text = float_text(x);
+            let v: toml::Value = toml::from_str(&format!("v = {text}")).unwrap();
+            assert_eq!(v["v"].as_float(), Some(x), "{text}");
+        }
+    }
+}
