@@ -19,6 +19,8 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario (default: the lunar rig walk): summary table, summary.json, timeseries.csv, recording.rrd.
     Run(crate::run_cmd::RunArgs),
+    /// Time the coupled simulation (default: the rig walk) with and without recording.
+    Bench(crate::bench_cmd::BenchArgs),
     /// Print the off-vertical error forces F_z and F_r for a rope force, height and offset.
     Errors(crate::errors_cmd::ErrorsArgs),
     /// Validate a scenario and print it fully resolved, as TOML.
@@ -35,6 +37,7 @@ pub enum Command {
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::Run(args) => crate::run_cmd::run(&args),
+        Command::Bench(args) => crate::bench_cmd::run(&args),
         Command::Errors(args) => crate::errors_cmd::run(&args),
         Command::Check(args) => crate::check_cmd::run(&args),
         Command::Calibrate(args) => crate::calibrate_cmd::run(&args),

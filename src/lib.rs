@@ -13,3 +13,4 @@ pub mod run_cmd;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;
+pub mod bench_cmd;

@@ -299,9 +299,24 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
                 });
             }
         }
+        // With the legs lifted ideally, the rope carries only the base's
+        // share of the offload (same shortfall ratio), so that the total
+        // offload is redistributed, not increased.
+        let legs_kg: f64 = link_lifts
+            .iter()
+            .map(|l| world.model().links[l.link].mass_kg)
+            .sum();
+        let rope_share = (rigged_mass_kg - legs_kg) / rigged_mass_kg;
         let mut params = scenario.rig.clone();
-        if !params.switches.spring_shortfall {
-            params.spring = params.spring.with_total_force_n(required_offload_n);
+        let spring_force_n = if params.switches.spring_shortfall {
+            params.spring.rated_total_force_n()
+        } else {
+            required_offload_n
+        };
+        if !params.switches.spring_shortfall || rope_share < 1.0 {
+            params.spring = params
+                .spring
+                .with_total_force_n(spring_force_n * rope_share);
         }
         let (attachment_link, attachment_in_link_m) = attachment_in_model(world.model(), scenario)?;
         let p = world.world_from_links()[attachment_link] * Point3::from(attachment_in_link_m);

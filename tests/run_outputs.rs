@@ -1,0 +1,152 @@
+//! The `run` command's outputs.
+//!
+//! Invariants protected: a run writes `summary.json` with every required key,
+//! `timeseries.csv` with the required columns and one row per control step,
+//! and `recording.rrd`; a run that blows up exits with code 1, names the time
+//! and the cause, and keeps the rows written so far and a summary saying why
+//! it stopped.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SUMMARY_KEYS: [&str; 16] = [
+    "duration_s",
+    "fell",
+    "mean_power_w",
+    "mean_joint_power_w",
+    "mean_winding_power_w",
+    "velocity_error_mean_mps",
+    "velocity_error_std_mps",
+    "max_radial_offset_m",
+    "max_radial_error_n",
+    "max_vertical_error_n",
+    "mean_offload_n",
+    "min_offload_n",
+    "max_offload_n",
+    "effective_gravity_mps2",
+    "steps_per_s",
+    "real_time_factor",
+];
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("offload-twin-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn run(out: &Path, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+        .args(["run", "magnecko-moon-rig-walk", "--out"])
+        .arg(out)
+        .args(["--set", "controller.kind=\"hold\""])
+        .args(extra)
+        .output()
+        .expect("binary runs")
+}
+
+fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::Reader::from_path(path).expect("csv opens");
+    let header = reader
+        .headers()
+        .expect("header")
+        .iter()
+        .map(String::from)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|r| r.expect("row").iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn run_writes_summary_timeseries_and_recording() {
+    let out = out_dir("outputs");
+    let output = run(&out, &["--duration-s", "0.4"]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(stdout.contains("effective gravity"), "{stdout}");
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    for key in SUMMARY_KEYS {
+        assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(summary["duration_s"].as_f64(), Some(0.4));
+    assert!(summary["mean_offload_n"].as_f64().expect("number") > 100.0);
+
+    let (header, rows) = csv_rows(&out.join("timeseries.csv"));
+    assert_eq!(rows.len(), 20, "0.4 s at 50 Hz");
+    for column in [
+        "t_s",
+        "base_x_m",
+        "base_qw",
+        "base_vx_mps",
+        "cmd_vx_mps",
+        "act_vx_mps",
+        "q_FL_knee_rad",
+        "qd_FL_knee_radps",
+        "tau_FL_knee_nm",
+        "joint_power_w",
+        "winding_power_w",
+        "power_w",
+        "rope_tension_n",
+        "spring_extension_m",
+        "rope_angle_rad",
+        "radial_offset_m",
+        "radial_error_n",
+        "vertical_error_n",
+        "gantry_x_m",
+        "gantry_vx_mps",
+        "contact_FL_shank",
+    ] {
+        assert!(header.iter().any(|h| h == column), "no column {column}");
+    }
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    let rrd = std::fs::metadata(out.join("recording.rrd")).expect("recording written");
+    assert!(rrd.len() > 1000, "recording is {} bytes", rrd.len());
+}
+
+#[test]
+fn blow_up_is_reported_with_time_and_cause_and_keeps_rows() {
+    let out = out_dir("blowup");
+    // 2000 N springs yank the 15 kg robot up until the springs hit their stop.
+    let output = run(
+        &out,
+        &[
+            "--duration-s",
+            "3",
+            "--no-record",
+            "--set",
+            "rig.spring.total_force_n=2000",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("simulation stopped at t = "), "{stderr}");
+    assert!(
+        stderr.contains("end stop") || stderr.contains("slack") || stderr.contains("guide exit"),
+        "{stderr}"
+    );
+    let (_, rows) = csv_rows(&out.join("timeseries.csv"));
+    assert!(!rows.is_empty(), "rows before the blow-up are kept");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    let t_s = summary["blow_up"]["t_s"].as_f64().expect("blow-up time");
+    assert!(t_s > 0.0 && t_s < 3.0);
+    assert!(!out.join("recording.rrd").exists());
+}
+
+#[test]
+fn bad_input_exits_with_code_2() {
+    let out = out_dir("bad");
+    let output = run(&out, &["--set", "robot.attachment_link=\"nose\""]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("attachment_link"));
+}
