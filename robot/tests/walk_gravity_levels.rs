@@ -91,7 +91,11 @@ fn walks_at_0p4_mps_for_15_s_at_the_four_gravity_levels() {
             r.mean_mps, r.std_mps, r.distance_m, r.max_tau_nm
         );
         // the robot really walked: ≈ 0.4 m/s over 17 s (ramp included)
-        if !(r.distance_m > 0.9 * V_CMD_MPS * EVAL_S) || r.mean_mps >= 0.05 || r.std_mps >= 0.05 {
+        if r.distance_m <= 0.9 * V_CMD_MPS * EVAL_S
+            || r.distance_m.is_nan()
+            || r.mean_mps >= 0.05
+            || r.std_mps >= 0.05
+        {
             failures.push(g);
         }
     }

@@ -134,12 +134,12 @@ impl Leg {
                 }
                 sign[k] = d.signum();
             }
-            for k in 1..3 {
-                if js[k].parent_from_joint.rotation.angle() > 1e-9 {
+            for j in &js[1..3] {
+                if j.parent_from_joint.rotation.angle() > 1e-9 {
                     return Err(chain_error(
                         "joint frame rotation",
                         &name,
-                        format!("`{}` is rotated", js[k].name),
+                        format!("`{}` is rotated", j.name),
                     ));
                 }
             }

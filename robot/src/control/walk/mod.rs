@@ -20,9 +20,10 @@
 //!    x̂_b(t_td) = x_b + v*(t_td − t) the predicted base position at touch-down.
 //! 5. Feed-forward: each stance foot i pushes the ground reaction
 //!    f_i = w_i [M g ẑ + M k_v (v* − v)_xy], w_i the stance weights (ramped in and
-//!    out over `load_ramp` of the stance, summing to 1), τ_ff = −J_iᵀ R_wbᵀ f_i
-//!    + kd q̇*_i with q̇*_i = J_i⁻¹ ṗ*_i the joint velocities that move the stance
-//!    foot with the desired body motion (cancels the PD damping's drag).
+//!    out over `load_ramp` of the stance, summing to 1), and
+//!    τ_ff = −J_iᵀ R_wbᵀ f_i + kd q̇*_i, with q̇*_i = J_i⁻¹ ṗ*_i the joint velocities
+//!    that move the stance foot with the desired body motion (cancels the PD
+//!    damping's drag).
 //!    The legs' own weight is compensated by the actuator layer ([`super::runner`]).
 //!
 //! The velocity reference v* is the rate-limited command plus an integral of the
@@ -80,7 +81,7 @@ pub struct WalkParams {
     pub swing_momentum_gain: f64,
     /// Integral gain on the planar velocity error (1/s): the reference velocity used
     /// for stance motion and foot placement is v* + ∫ k_i (v* − v) dt, clamped to
-    /// ±0.2 m/s; removes a steady speed bias. Default 2 (*tuned*). [0, 10].
+    /// ±0.2 m/s (the yaw rate likewise, clamped to ±0.5 rad/s); removes a steady bias. Default 2 (*tuned*). [0, 10].
     pub velocity_integral_gain_per_s: f64,
     /// Command rate limit (m/s², and rad/s² for the yaw rate). Default 1.5. > 0.
     pub max_accel_mps2: f64,
@@ -233,10 +234,8 @@ impl WalkParams {
             ("kp_nm_per_rad", self.kp_nm_per_rad),
             ("kd_nms_per_rad", self.kd_nms_per_rad),
         ] {
-            if let Some(v) = g {
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(invalid(name, v, ">= 0"));
-                }
+            if let Some(v) = g.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(invalid(name, v, ">= 0"));
             }
         }
         Ok(())
@@ -307,6 +306,7 @@ pub struct WalkController {
     leg_state: Vec<LegState>,
     v_cmd: Vector3<f64>,
     v_integral: Vector3<f64>,
+    standing: bool,
     last_t_s: Option<f64>,
     name: String,
 }
@@ -386,6 +386,7 @@ impl WalkController {
             leg_state: Vec::new(),
             v_cmd: Vector3::zeros(),
             v_integral: Vector3::zeros(),
+            standing: true,
             last_t_s: None,
             name: "walk".into(),
         })
@@ -443,7 +444,7 @@ impl WalkController {
         };
         self.last_t_s = Some(input.t_s);
         let offsets = self.offsets();
-        let gait = self.gait.get_or_insert_with(|| GaitSchedule {
+        let gait = self.gait.get_or_insert(GaitSchedule {
             period_s: adapt.period_s,
             duty: adapt.duty,
             offsets,
@@ -463,30 +464,50 @@ impl WalkController {
             dv
         };
         let moving = target.norm() > 1e-6 || self.v_cmd.norm() > 1e-6;
-        if moving || !gait.all_in_stance() {
+        // standing: the phase stops at the first touch-down after the command went to zero
+        if moving {
+            self.standing = false;
+        } else if gait.all_in_stance() {
+            self.standing = true;
+        }
+        if !self.standing {
+            let before: Vec<LegPhase> =
+                (0..gait.offsets.len()).map(|l| gait.leg_phase(l)).collect();
             gait.advance(dt);
+            let touchdown = before.iter().enumerate().any(|(l, p)| {
+                matches!(p, LegPhase::Swing { .. })
+                    && matches!(gait.leg_phase(l), LegPhase::Stance { .. })
+            });
+            if !moving && touchdown {
+                self.standing = true;
+            }
         }
         let gait = gait.clone();
+        let standing = self.standing;
 
         // 2. state and desired base pose
         let t_wb = input.world_from_base;
         let heading = super::runner::heading_rad(&t_wb);
         let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), heading);
         let v_cmd_w = rz * Vector3::new(self.v_cmd.x, self.v_cmd.y, 0.0);
-        let omega_des = self.v_cmd.z;
         let v = input.base_lin_vel_world_mps;
         let mut err = v_cmd_w - v;
         err.z = 0.0;
+        let yaw_err = self.v_cmd.z - input.base_ang_vel_world_radps.z;
         if moving {
-            self.v_integral += self.params.velocity_integral_gain_per_s * err * dt;
-            let n = self.v_integral.norm();
+            let k_i = self.params.velocity_integral_gain_per_s;
+            self.v_integral += k_i * Vector3::new(err.x, err.y, yaw_err) * dt;
+            let n = self.v_integral.xy().norm();
             if n > 0.2 {
-                self.v_integral *= 0.2 / n;
+                self.v_integral.x *= 0.2 / n;
+                self.v_integral.y *= 0.2 / n;
             }
+            self.v_integral.z = self.v_integral.z.clamp(-0.5, 0.5);
         } else {
             self.v_integral = Vector3::zeros();
         }
-        let v_des = v_cmd_w + self.v_integral;
+        let v_des = v_cmd_w + Vector3::new(self.v_integral.x, self.v_integral.y, 0.0);
+        let omega_des = self.v_cmd.z + self.v_integral.z;
         let h_des = pose
             .base_height_m
             .or(self.params.base_height_m)
@@ -504,7 +525,15 @@ impl WalkController {
         let raibert = self.params.placement_gain * (h_des / g).sqrt();
 
         // stance weights
-        let phases: Vec<LegPhase> = (0..4).map(|l| gait.leg_phase(l)).collect();
+        let phases: Vec<LegPhase> = (0..4)
+            .map(|l| {
+                if standing {
+                    LegPhase::Stance { progress: 0.5 }
+                } else {
+                    gait.leg_phase(l)
+                }
+            })
+            .collect();
         let ramp = self.params.load_ramp;
         let weights: Vec<f64> = phases
             .iter()
@@ -644,6 +673,7 @@ impl Controller for WalkController {
         self.leg_state.clear();
         self.v_cmd = Vector3::zeros();
         self.v_integral = Vector3::zeros();
+        self.standing = true;
         self.last_t_s = None;
         Ok(())
     }
