@@ -22,9 +22,13 @@
 //! Controllers may adapt to the gravity they are configured for
 //! ([`ControlInput::configured_gravity_mps2`]), never to knowledge of the rig.
 
+pub mod hold;
 pub mod joint_map;
 pub mod observation;
 pub mod policy;
+pub mod pose;
+pub mod runner;
+pub mod walk;
 
 use nalgebra::{Isometry3, Vector3};
 use thiserror::Error;
