@@ -15,6 +15,7 @@
 
 pub mod error;
 pub mod merge;
+pub mod plots;
 pub mod results;
 pub mod runner;
 pub mod study;

@@ -1,0 +1,424 @@
+//! The outputs of `gap`: `gap.json`, `gap.md` (tables and a short
+//! interpretation generated from the numbers) and PNG plots of the key time
+//! series with both environments overlaid.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::metrics::{all_specs, spec};
+use super::{GapError, GapResult, RunFigures};
+use crate::plot::{Series, Style, xy_chart};
+use crate::sim::StepRecord;
+use crate::sweep::Metrics;
+
+/// JSON file name.
+pub const JSON_FILE: &str = "gap.json";
+/// Markdown file name.
+pub const MARKDOWN_FILE: &str = "gap.md";
+
+/// The metrics the attribution table shows (one column each).
+pub const ATTRIBUTED: &[&str] = &[
+    "mean_power_w",
+    "velocity_error_mean_mps",
+    "base_height_mean_m",
+    "gait_frequency_hz",
+    "effective_gravity_mps2",
+    "reward_total_power",
+];
+
+/// The paper's reward-table terms that are not computed, and why.
+pub const UNAVAILABLE_REWARD_TERMS: &[(&str, &str)] = &[
+    (
+        "undesired contacts (n_c, weight −2.0)",
+        "the run's series records foot contacts only, not contacts of other bodies",
+    ),
+    (
+        "action rate (|a_t − a_{t−1}|², weight −0.08)",
+        "the policy's actions are not part of the run's series",
+    ),
+];
+
+/// NaN and ±∞ as JSON null.
+fn json_metrics(m: &Metrics) -> serde_json::Value {
+    serde_json::Value::Object(
+        m.iter()
+            .map(|(k, v)| {
+                let value = serde_json::Number::from_f64(*v)
+                    .map(serde_json::Value::Number)
+                    .unwrap_or(serde_json::Value::Null);
+                (k.clone(), value)
+            })
+            .collect(),
+    )
+}
+
+fn json_run(run: &RunFigures) -> serde_json::Value {
+    let mut v = json_metrics(&run.metrics);
+    if let (serde_json::Value::Object(map), Some(e)) = (&mut v, &run.error) {
+        map.insert("error".to_owned(), serde_json::Value::String(e.clone()));
+    }
+    v
+}
+
+/// The `gap.json` document.
+pub fn json(result: &GapResult) -> serde_json::Value {
+    serde_json::json!({
+        "scenario": result.scenario,
+        "target_gravity_mps2": result.target_gravity_mps2,
+        "ideal": json_run(&result.ideal),
+        "rig": json_run(&result.rig),
+        "difference": json_metrics(&result.difference),
+        "ablations": result.ablations.iter().map(|a| serde_json::json!({
+            "switch": a.switch,
+            "label": a.label,
+            "rig": json_run(&a.rig),
+            "effect": json_metrics(&a.effect),
+            "share_of_gap": json_metrics(&a.share_of_gap),
+        })).collect::<Vec<_>>(),
+        "metrics": all_specs().iter().map(|s| serde_json::json!({
+            "name": s.name, "doc": s.doc,
+        })).collect::<Vec<_>>(),
+        "unavailable_reward_terms": UNAVAILABLE_REWARD_TERMS.iter().map(|(t, why)| {
+            serde_json::json!({ "term": t, "reason": why })
+        }).collect::<Vec<_>>(),
+    })
+}
+
+/// A number for a table: 4 significant digits, `–` for NaN.
+pub fn fmt_num(x: f64) -> String {
+    if !x.is_finite() {
+        return "–".to_owned();
+    }
+    if x == 0.0 {
+        return "0".to_owned();
+    }
+    let mag = x.abs().log10().floor() as i32;
+    if !(-3..6).contains(&mag) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3 - mag).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+fn get(m: &Metrics, k: &str) -> f64 {
+    m.get(k).copied().unwrap_or(f64::NAN)
+}
+
+/// The `gap.md` text.
+pub fn markdown(result: &GapResult) -> String {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# Sim-to-real gap of `{}` (target gravity {} m/s²)\n",
+        result.scenario,
+        fmt_num(result.target_gravity_mps2)
+    );
+    let _ = writeln!(
+        md,
+        "(a) **ideal**: the target gravity on every link, no rig, with the scenario's \
+         simulation-side compensation, as the policy was trained. (b) **rig**: the rig twin. \
+         Same controller, command schedule and seed. Difference = rig − ideal.\n"
+    );
+    for (which, run) in [("ideal", &result.ideal), ("rig", &result.rig)] {
+        if let Some(e) = &run.error {
+            let _ = writeln!(md, "**The {which} run stopped early**: {e}\n");
+        }
+    }
+    md.push_str("## Interpretation\n\n");
+    for line in interpretation(result) {
+        let _ = writeln!(md, "- {line}");
+    }
+    md.push_str("\n## Every figure\n\n| metric | ideal | rig | difference | what |\n| --- | ---: | ---: | ---: | --- |\n");
+    for s in all_specs() {
+        let (a, b) = (
+            get(&result.ideal.metrics, s.name),
+            get(&result.rig.metrics, s.name),
+        );
+        let _ = writeln!(
+            md,
+            "| `{}` | {} | {} | {} | {} |",
+            s.name,
+            fmt_num(a),
+            fmt_num(b),
+            fmt_num(get(&result.difference, s.name)),
+            s.doc.replace('|', "\\|")
+        );
+    }
+    if !result.ablations.is_empty() {
+        md.push_str(
+            "\n## Attribution\n\nEach row is the rig run with one imperfection switched off. \
+             A cell is that imperfection's effect on the figure (rig − rig without it) and, \
+             in brackets, its share of the gap (rig − ideal). Shares need not add up to 100 %: \
+             the effects interact.\n\n",
+        );
+        let _ = write!(md, "| switched off |");
+        for k in ATTRIBUTED {
+            let _ = write!(md, " `{k}` |");
+        }
+        md.push_str("\n| --- |");
+        for _ in ATTRIBUTED {
+            md.push_str(" ---: |");
+        }
+        md.push('\n');
+        let _ = write!(md, "| *gap (rig − ideal)* |");
+        for k in ATTRIBUTED {
+            let _ = write!(md, " {} |", fmt_num(get(&result.difference, k)));
+        }
+        md.push('\n');
+        for a in &result.ablations {
+            let _ = write!(md, "| {} (`{}`) |", a.label, a.switch);
+            for k in ATTRIBUTED {
+                let e = get(&a.effect, k);
+                let share = get(&a.share_of_gap, k);
+                if share.is_finite() {
+                    let _ = write!(md, " {} ({:.0} %) |", fmt_num(e), 100.0 * share);
+                } else {
+                    let _ = write!(md, " {} |", fmt_num(e));
+                }
+            }
+            md.push('\n');
+            if let Some(e) = &a.rig.error {
+                let _ = writeln!(md, "|  ↳ run stopped early: {} |", e.replace('|', "/"));
+            }
+        }
+    }
+    md.push_str("\n## Reward terms not computed\n\n");
+    for (term, why) in UNAVAILABLE_REWARD_TERMS {
+        let _ = writeln!(md, "- {term}: {why}.");
+    }
+    md.push_str(
+        "\nRewards are the paper's terms with its weights, gravity-scaled with α_g = g_E/g \
+         (target g), summed as Σ w·term·Δt over the control steps. Plots: `*.png` beside this \
+         file; both runs side by side: `gap.rrd` (entities `ideal/…` and `rig/…`).\n",
+    );
+    md
+}
+
+/// Short sentences generated from the numbers.
+pub fn interpretation(result: &GapResult) -> Vec<String> {
+    let ideal = &result.ideal.metrics;
+    let rig = &result.rig.metrics;
+    let mut lines = Vec::new();
+    let pct = |a: f64, b: f64| {
+        if a.abs() > 1e-12 {
+            format!(" ({:+.0} %)", 100.0 * (b - a) / a)
+        } else {
+            String::new()
+        }
+    };
+    let (pa, pb) = (get(ideal, "mean_power_w"), get(rig, "mean_power_w"));
+    if pa.is_finite() && pb.is_finite() {
+        lines.push(format!(
+            "Mean power is {} W on the rig against {} W in ideal target gravity{}.",
+            fmt_num(pb),
+            fmt_num(pa),
+            pct(pa, pb)
+        ));
+    }
+    let (ga, gb) = (
+        get(ideal, "effective_gravity_mps2"),
+        get(rig, "effective_gravity_mps2"),
+    );
+    if ga.is_finite() && gb.is_finite() {
+        lines.push(format!(
+            "The robot presses on the ground as if gravity were {} m/s² on the rig and {} m/s² \
+             in the ideal run (target {}).",
+            fmt_num(gb),
+            fmt_num(ga),
+            fmt_num(result.target_gravity_mps2)
+        ));
+    }
+    let (va, vb) = (
+        get(ideal, "velocity_error_mean_mps"),
+        get(rig, "velocity_error_mean_mps"),
+    );
+    if va.is_finite() && vb.is_finite() {
+        lines.push(format!(
+            "Velocity tracking error: {} m/s on the rig, {} m/s ideal.",
+            fmt_num(vb),
+            fmt_num(va)
+        ));
+    }
+    let (fa, fb) = (
+        get(ideal, "gait_frequency_hz"),
+        get(rig, "gait_frequency_hz"),
+    );
+    if fa.is_finite() && fb.is_finite() {
+        lines.push(format!(
+            "Gait frequency: {} Hz on the rig, {} Hz ideal; duty factor {} against {}.",
+            fmt_num(fb),
+            fmt_num(fa),
+            fmt_num(get(rig, "duty_factor")),
+            fmt_num(get(ideal, "duty_factor"))
+        ));
+    }
+    let fr = get(rig, "max_radial_error_n");
+    if fr.is_finite() {
+        lines.push(format!(
+            "The rope pushes the robot sideways with up to {} N (F_r) at up to {} m radial \
+             offset; the offload ranges over {} N around a required {} N.",
+            fmt_num(fr),
+            fmt_num(get(rig, "max_radial_offset_m")),
+            fmt_num(get(rig, "offload_range_n")),
+            fmt_num(get(rig, "required_offload_n"))
+        ));
+    }
+    for (which, m) in [("ideal", ideal), ("rig", rig)] {
+        if get(m, "fell") > 0.5 {
+            lines.push(format!("The robot fell in the {which} run."));
+        }
+    }
+    // The largest contributors to the power and reward gaps.
+    for key in ["mean_power_w", "reward_total_power"] {
+        let gap = get(&result.difference, key);
+        if !gap.is_finite() || gap.abs() < 1e-9 {
+            continue;
+        }
+        let mut ranked: Vec<(&str, f64)> = result
+            .ablations
+            .iter()
+            .filter(|a| a.switch != super::ALL_OFF)
+            .map(|a| (a.label.as_str(), get(&a.effect, key)))
+            .filter(|(_, e)| e.is_finite())
+            .collect();
+        ranked.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+        if let Some((label, effect)) = ranked.first() {
+            let name = spec(key).map_or(key, |s| s.name);
+            let second = ranked
+                .get(1)
+                .map(|(l, e)| format!(", then {l} ({})", fmt_num(*e)))
+                .unwrap_or_default();
+            lines.push(format!(
+                "Of the `{name}` gap of {}, {label} accounts for the most ({}, {:.0} %){second}.",
+                fmt_num(gap),
+                fmt_num(*effect),
+                100.0 * effect / gap
+            ));
+        }
+        if let Some(all) = result.ablations.iter().find(|a| a.switch == super::ALL_OFF) {
+            let residual = get(&all.rig.metrics, key) - get(ideal, key);
+            if residual.is_finite() {
+                lines.push(format!(
+                    "With every imperfection off, `{key}` still differs from ideal by {} \
+                     ({:.0} % of the gap): what the rig's architecture and the robot as rigged \
+                     imply.",
+                    fmt_num(residual),
+                    100.0 * residual / gap
+                ));
+            }
+        }
+    }
+    lines
+}
+
+/// A time-series panel: title, y label, and how to read the value.
+type Panel = (
+    &'static str,
+    &'static str,
+    &'static str,
+    fn(&StepRecord) -> Option<f64>,
+);
+
+/// The overlay plots: file, title, y label, value.
+pub const PANELS: &[Panel] = &[
+    ("base-height.png", "Base height", "z [m]", |r| {
+        Some(r.base_position_m[2])
+    }),
+    (
+        "forward-velocity.png",
+        "Forward velocity",
+        "v_x [m/s]",
+        |r| Some(r.actual[0]),
+    ),
+    ("power.png", "Power (joint + winding)", "P [W]", |r| {
+        Some(r.power_w())
+    }),
+    ("base-pitch.png", "Base pitch", "pitch [rad]", |r| {
+        Some(r.base_rpy_rad[1])
+    }),
+    ("base-roll.png", "Base roll", "roll [rad]", |r| {
+        Some(r.base_rpy_rad[0])
+    }),
+    ("ground-load.png", "Vertical ground load", "F [N]", |r| {
+        Some(r.ground_load_n)
+    }),
+    ("offload.png", "Offload force (rig)", "F [N]", |r| {
+        r.rig.as_ref().map(|s| s.offload_n)
+    }),
+    ("radial-offset.png", "Radial offset r (rig)", "r [m]", |r| {
+        r.rig.as_ref().map(|s| s.radial_offset_m)
+    }),
+];
+
+/// Draw the overlay plots into `dir`; returns the files written. A panel
+/// with no data in either run (rig figures in mode ideal) shows the rig
+/// alone; a panel with none at all is skipped.
+pub fn plots(result: &GapResult, dir: &Path) -> Result<Vec<PathBuf>, GapError> {
+    let mut written = Vec::new();
+    for (file, title, y_label, value) in PANELS {
+        let series: Vec<Series> = [("ideal", &result.ideal), ("rig", &result.rig)]
+            .into_iter()
+            .filter_map(|(label, run)| {
+                let points: Vec<(f64, f64)> = run
+                    .result
+                    .as_ref()?
+                    .series
+                    .iter()
+                    .filter_map(|r| value(r).map(|v| (r.t_s, v)))
+                    .collect();
+                (!points.is_empty()).then(|| Series {
+                    label: label.to_owned(),
+                    points,
+                })
+            })
+            .collect();
+        if series.is_empty() {
+            continue;
+        }
+        let path = dir.join(file);
+        match xy_chart(&path, title, "t [s]", y_label, &series, Style::Line) {
+            Ok(()) => written.push(path),
+            Err(crate::plot::PlotError::NoData { .. }) => {}
+            Err(e) => {
+                return Err(GapError::Output {
+                    path,
+                    message: e.to_string(),
+                });
+            }
+        }
+    }
+    Ok(written)
+}
+
+/// Write `gap.json`, `gap.md` and the plots into `dir`.
+pub fn write_all(result: &GapResult, dir: &Path) -> Result<Vec<PathBuf>, GapError> {
+    let io = |path: &Path, e: std::io::Error| GapError::Output {
+        path: path.to_owned(),
+        message: e.to_string(),
+    };
+    let json_path = dir.join(JSON_FILE);
+    let text = serde_json::to_string_pretty(&json(result)).map_err(|e| GapError::Output {
+        path: json_path.clone(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(&json_path, text + "\n").map_err(|e| io(&json_path, e))?;
+    let md_path = dir.join(MARKDOWN_FILE);
+    std::fs::write(&md_path, markdown(result)).map_err(|e| io(&md_path, e))?;
+    let mut files = vec![json_path, md_path];
+    files.extend(plots(result, dir)?);
+    Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_keep_four_significant_digits() {
+        assert_eq!(fmt_num(16.149), "16.15");
+        assert_eq!(fmt_num(0.20512), "0.2051");
+        assert_eq!(fmt_num(117.73), "117.7");
+        assert_eq!(fmt_num(f64::NAN), "–");
+        assert_eq!(fmt_num(1.5e-6), "1.500e-6");
+    }
+}

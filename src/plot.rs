@@ -1,0 +1,437 @@
+//! PNG charts with plotters: lines, scatter (numeric or categorical x) and
+//! histograms, for `gap`, `sweep` and `plot`.
+//!
+//! Text is drawn with DejaVu Sans, compiled into the binary from
+//! `assets/fonts/` (licence beside it) and registered with plotters' ab_glyph
+//! backend on first use: no system font lookup, so plots work on bare CI
+//! machines.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use thiserror::Error;
+
+/// The bundled font (DejaVu Sans 2.37, Bitstream Vera licence:
+/// `assets/fonts/DejaVuSans-LICENSE.txt`).
+static FONT_TTF: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+/// Family name the bundled font is registered under.
+const FONT: &str = "sans-serif";
+
+/// Size of every chart, pixels.
+pub const CHART_SIZE_PX: (u32, u32) = (1000, 650);
+
+/// Errors of drawing a chart.
+#[derive(Debug, Error)]
+pub enum PlotError {
+    /// There is nothing to draw.
+    #[error("plot {path}: {message}")]
+    NoData {
+        /// The PNG file.
+        path: PathBuf,
+        /// Which data is missing.
+        message: String,
+    },
+    /// plotters failed (e.g. the file could not be written).
+    #[error("plot {path}: {message}")]
+    Draw {
+        /// The PNG file.
+        path: PathBuf,
+        /// plotters' message.
+        message: String,
+    },
+}
+
+/// One named series of (x, y) points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// The points; non-finite ones are skipped.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// How a numeric chart draws its series.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// Lines through the points in the given order.
+    Line,
+    /// Points only.
+    Scatter,
+    /// Lines and points.
+    LinePoints,
+}
+
+fn register_font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font(FONT, FontStyle::Normal, FONT_TTF)
+                .map_err(|_| "the bundled font could not be read".to_owned())
+        })
+        .clone()
+}
+
+fn color(i: usize) -> RGBColor {
+    // Colour-blind safe palette (Okabe & Ito 2008).
+    const PALETTE: [RGBColor; 8] = [
+        RGBColor(0, 114, 178),
+        RGBColor(213, 94, 0),
+        RGBColor(0, 158, 115),
+        RGBColor(204, 121, 167),
+        RGBColor(230, 159, 0),
+        RGBColor(86, 180, 233),
+        RGBColor(240, 228, 66),
+        RGBColor(0, 0, 0),
+    ];
+    PALETTE[i % PALETTE.len()]
+}
+
+/// Bounds of finite values with a margin; a flat range is widened.
+fn bounds(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return None;
+    }
+    let span = hi - lo;
+    let pad = if span > 0.0 {
+        0.05 * span
+    } else {
+        0.5 * lo.abs().max(1.0) * 0.1
+    };
+    Some((lo - pad, hi + pad))
+}
+
+fn draw_err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
+    move |message| PlotError::Draw {
+        path: path.to_owned(),
+        message,
+    }
+}
+
+/// Draw `series` against a numeric x axis into the PNG `path`.
+pub fn xy_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    style: Style,
+) -> Result<(), PlotError> {
+    let err = draw_err(path);
+    register_font().map_err(&err)?;
+    let all = || series.iter().flat_map(|s| s.points.iter().copied());
+    let no_data = || PlotError::NoData {
+        path: path.to_owned(),
+        message: format!("no finite points for `{y_label}` against `{x_label}`"),
+    };
+    let (x0, x1) = bounds(all().filter(|p| p.1.is_finite()).map(|p| p.0)).ok_or_else(no_data)?;
+    let (y0, y1) = bounds(all().filter(|p| p.0.is_finite()).map(|p| p.1)).ok_or_else(no_data)?;
+
+    let root = BitMapBackend::new(path, CHART_SIZE_PX).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    for (i, s) in series.iter().enumerate() {
+        let c = color(i);
+        let points: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        let anno = match style {
+            Style::Scatter => chart
+                .draw_series(points.iter().map(|p| Circle::new(*p, 4, c.filled())))
+                .map_err(|e| err(e.to_string()))?,
+            Style::Line | Style::LinePoints => {
+                if style == Style::LinePoints {
+                    chart
+                        .draw_series(points.iter().map(|p| Circle::new(*p, 3, c.filled())))
+                        .map_err(|e| err(e.to_string()))?;
+                }
+                chart
+                    .draw_series(LineSeries::new(points.iter().copied(), c.stroke_width(2)))
+                    .map_err(|e| err(e.to_string()))?
+            }
+        };
+        anno.label(s.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+    }
+    if series.len() > 1 || series.iter().any(|s| !s.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+/// Draw points against text categories on x (one column per category,
+/// points of a column spread a little so that they do not hide each other).
+/// `series` points have the category index as x.
+pub fn category_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    categories: &[String],
+    series: &[Series],
+) -> Result<(), PlotError> {
+    let err = draw_err(path);
+    register_font().map_err(&err)?;
+    let (y0, y1) =
+        bounds(series.iter().flat_map(|s| s.points.iter().map(|p| p.1))).ok_or_else(|| {
+            PlotError::NoData {
+                path: path.to_owned(),
+                message: format!("no finite values of `{y_label}`"),
+            }
+        })?;
+    let n = categories.len().max(1);
+    let root = BitMapBackend::new(path, CHART_SIZE_PX).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), y0..y1)
+        .map_err(|e| err(e.to_string()))?;
+    let names = categories.to_vec();
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_labels(n)
+        .x_label_formatter(&|x: &f64| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 {
+                names.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    let groups = series.len().max(1) as f64;
+    for (i, s) in series.iter().enumerate() {
+        let c = color(i);
+        // Side by side per series, and a small spread within a column.
+        let offset = (i as f64 - (groups - 1.0) / 2.0) * 0.25 / groups;
+        let mut per_cat = vec![0usize; n];
+        let points: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .filter(|p| p.1.is_finite())
+            .map(|&(cat, y)| {
+                let k = (cat.max(0.0) as usize).min(n - 1);
+                per_cat[k] += 1;
+                let jitter = ((per_cat[k] * 7919) % 11) as f64 / 10.0 - 0.5;
+                (cat + offset + 0.1 * jitter, y)
+            })
+            .collect();
+        chart
+            .draw_series(points.iter().map(|p| Circle::new(*p, 4, c.filled())))
+            .map_err(|e| err(e.to_string()))?
+            .label(s.label.clone())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+    }
+    if series.len() > 1 {
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+/// Counts of `values` in `bins` equal bins over their range.
+pub fn histogram_counts(values: &[f64], bins: usize) -> Option<(f64, f64, Vec<usize>)> {
+    let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    let lo = finite.iter().copied().reduce(f64::min)?;
+    let hi = finite.iter().copied().reduce(f64::max)?;
+    let bins = bins.max(1);
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else {
+        (lo - 0.5, hi + 0.5)
+    };
+    let width = (hi - lo) / bins as f64;
+    let mut counts = vec![0usize; bins];
+    for v in finite {
+        let k = (((v - lo) / width) as usize).min(bins - 1);
+        counts[k] += 1;
+    }
+    Some((lo, hi, counts))
+}
+
+/// Draw a histogram of each named set of values (outlined, overlaid) into
+/// the PNG `path`, over the range of all values.
+pub fn histogram_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    sets: &[Series],
+    bins: usize,
+) -> Result<(), PlotError> {
+    let err = draw_err(path);
+    register_font().map_err(&err)?;
+    let all: Vec<f64> = sets
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .collect();
+    let (lo, hi, _) = histogram_counts(&all, bins).ok_or_else(|| PlotError::NoData {
+        path: path.to_owned(),
+        message: format!("no finite values of `{x_label}`"),
+    })?;
+    let width = (hi - lo) / bins.max(1) as f64;
+    let counted: Vec<Vec<usize>> = sets
+        .iter()
+        .map(|s| {
+            let mut counts = vec![0usize; bins.max(1)];
+            for (_, v) in &s.points {
+                if v.is_finite() {
+                    let k = (((v - lo) / width) as usize).min(counts.len() - 1);
+                    counts[k] += 1;
+                }
+            }
+            counts
+        })
+        .collect();
+    let top = counted.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
+    let root = BitMapBackend::new(path, CHART_SIZE_PX).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(lo..hi, 0.0..top * 1.08)
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc("count")
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    for (i, (s, counts)) in sets.iter().zip(&counted).enumerate() {
+        let c = color(i);
+        chart
+            .draw_series(counts.iter().enumerate().map(|(k, n)| {
+                let x0 = lo + k as f64 * width;
+                Rectangle::new([(x0, 0.0), (x0 + width, *n as f64)], c.mix(0.35).filled())
+            }))
+            .map_err(|e| err(e.to_string()))?
+            .label(s.label.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], c.filled()));
+    }
+    if sets.len() > 1 {
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("offload-twin-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join(name)
+    }
+
+    fn is_png(path: &Path) -> bool {
+        std::fs::read(path).is_ok_and(|b| b.starts_with(b"\x89PNG\r\n\x1a\n") && b.len() > 2000)
+    }
+
+    #[test]
+    fn histogram_counts_every_finite_value_once() {
+        let values = [0.0, 0.1, 0.5, 0.99, 1.0, f64::NAN];
+        let (lo, hi, counts) = histogram_counts(&values, 4).unwrap();
+        assert_eq!((lo, hi), (0.0, 1.0));
+        assert_eq!(counts.iter().sum::<usize>(), 5);
+        assert_eq!(counts, vec![2, 0, 1, 2]);
+        assert!(histogram_counts(&[f64::NAN], 3).is_none());
+    }
+
+    #[test]
+    fn charts_are_written_as_png_files() {
+        let s = vec![
+            Series {
+                label: "ideal".into(),
+                points: (0..50)
+                    .map(|i| (i as f64 * 0.1, (i as f64 * 0.1).sin()))
+                    .collect(),
+            },
+            Series {
+                label: "rig".into(),
+                points: (0..50)
+                    .map(|i| (i as f64 * 0.1, (i as f64 * 0.1).cos()))
+                    .collect(),
+            },
+        ];
+        let p = temp("xy.png");
+        xy_chart(&p, "title", "t [s]", "y", &s, Style::Line).unwrap();
+        assert!(is_png(&p));
+        let p = temp("cat.png");
+        let cats = vec!["passive".to_owned(), "operator".to_owned()];
+        let pts = Series {
+            label: "r".into(),
+            points: vec![(0.0, 0.1), (0.0, 0.12), (1.0, 0.05)],
+        };
+        category_chart(&p, "t", "mode", "r [m]", &cats, &[pts]).unwrap();
+        assert!(is_png(&p));
+        let p = temp("hist.png");
+        histogram_chart(&p, "t", "x", &s, 10).unwrap();
+        assert!(is_png(&p));
+    }
+
+    #[test]
+    fn a_chart_without_finite_points_is_an_error_not_a_blank_file() {
+        let p = temp("empty.png");
+        let s = [Series {
+            label: "x".into(),
+            points: vec![(f64::NAN, 1.0)],
+        }];
+        assert!(matches!(
+            xy_chart(&p, "t", "x", "y", &s, Style::Line),
+            Err(PlotError::NoData { .. })
+        ));
+    }
+}
