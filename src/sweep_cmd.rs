@@ -49,11 +49,10 @@ pub struct SweepArgs {
 /// to the metrics of [`crate::gap::metrics`]. Nothing is written per run.
 pub fn simulate(run: &PreparedRun) -> Result<Metrics, String> {
     let opts = RunOptions::default();
-    match crate::sim::run_scenario(&run.scenario, &opts) {
-        Ok(result) => Ok(crate::gap::figures(&run.scenario, &result)),
-        Err(e @ SimError::BlowUp { .. }) => Err(e.to_string()),
-        Err(e) => Err(e.to_string()),
-    }
+    // A blow-up is a failed run too: its message names the time and cause.
+    crate::sim::run_scenario(&run.scenario, &opts)
+        .map(|result| crate::gap::figures(&run.scenario, &result))
+        .map_err(|e: SimError| e.to_string())
 }
 
 /// Default worker count: the available CPU cores.
