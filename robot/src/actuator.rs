@@ -7,10 +7,10 @@
 //! - [`ActuatorModel::Implicit`]: the same law is solved inside rapier's constraint
 //!   solver by a force-based joint motor (target q* + τ_ff/kp, stiffness kp,
 //!   damping kd, max force τ_max), i.e. on the end-of-step state, stable at larger
-//!   steps. Reported torque: the same law evaluated on the end-of-step state
-//!   (rapier's motor impulse holds only the last substep's share, so it is not
-//!   used); this agrees with the solver only as far as the solver converged
-//!   (measured: within ≈ 7 % of the largest standing torque, see docs).
+//!   steps. Reported torque: impulse joints: −λ·n/dt from the motor impulse λ of
+//!   the last of the n substeps (the torque the joint received then; standing:
+//!   0.15 % of the largest torque); multibody (no motor impulse written back): the
+//!   same law evaluated on the end-of-step state (standing: 0.1 %). See docs.
 //!
 //! In both, joint friction τ_f = −(τ_c·sat(q̇/ω_c) + b·q̇) is applied explicitly
 //! (ω_c the Coulomb smoothing velocity) and armature is added to the joint inertia.

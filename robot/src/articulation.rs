@@ -91,8 +91,15 @@ pub struct WorldParams {
     /// Friction coefficient of robot and floor (combined by rapier's average rule),
     /// default 0.8 (*estimate*: rubber/magnetic pad on concrete); ≥ 0.
     pub friction: f64,
-    /// Solver iterations per step, default 4 (rapier's default); 1..=100.
+    /// Solver iterations per step, default 4 (rapier's default); 1..=100. In rapier
+    /// 0.36 each one is a substep of dt / n (TGS-soft).
     pub solver_iterations: usize,
+    /// Unbiased (stabilization) solver passes per substep, default 2; 0..=100.
+    /// rapier solves friction only in these passes; with its default of 1 a
+    /// multibody's contact friction (one coupled generalized-coordinate block)
+    /// does not converge and the stance creeps (feet slide ≈ 2 cm/s, joints
+    /// ≈ 0.05 rad/s after 10 s). 2 settles both articulations (docs/robot-models.md).
+    pub stabilization_iterations: usize,
     /// Actuators.
     pub actuator: ActuatorParams,
 }
@@ -107,6 +114,7 @@ impl Default for WorldParams {
             floor: true,
             friction: 0.8,
             solver_iterations: 4,
+            stabilization_iterations: 2,
             actuator: ActuatorParams::default(),
         }
     }
@@ -215,6 +223,13 @@ impl RobotWorld {
                 allowed: "1..=100",
             });
         }
+        if params.stabilization_iterations > 100 {
+            return Err(WorldError::OutOfRange {
+                name: "stabilization_iterations",
+                value: params.stabilization_iterations as f64,
+                allowed: "0..=100",
+            });
+        }
         if params.gravity_mps2.iter().any(|g| !g.is_finite()) {
             return Err(WorldError::OutOfRange {
                 name: "gravity_mps2",
@@ -235,6 +250,9 @@ impl RobotWorld {
         physics.gravity = v2g(&Vector3::from(params.gravity_mps2));
         physics.integration_parameters.dt = params.dt_s;
         physics.integration_parameters.num_solver_iterations = params.solver_iterations;
+        physics
+            .integration_parameters
+            .num_internal_stabilization_iterations = params.stabilization_iterations;
         // per-point Coulomb friction: its solver impulses are written back per contact,
         // so the foot forces (and the torque check against them) are exact
         physics.integration_parameters.friction_model =
@@ -393,6 +411,16 @@ impl RobotWorld {
                 }
             }
         }
+        if params.articulation == ArticulationKind::Multibody {
+            // rapier gives every free angular DoF a default damping of 0.1 N m s/rad,
+            // the floating base's too (a drag against the world); damping and friction
+            // are the actuator model's, so remove it
+            if let Some(JointHandle::Multibody(h)) = joints.first().map(|j| j.handle) {
+                if let Some((mb, _)) = physics.multibody_joints.get_mut(h) {
+                    mb.damping_mut().fill(0.0);
+                }
+            }
+        }
         if params.articulation == ArticulationKind::Multibody && params.actuator.armature_kgm2 > 0.0
         {
             for sj in &joints {
@@ -487,17 +515,54 @@ impl RobotWorld {
         p2i(self.body(0).position())
     }
 
+    /// (velocity of the centre of mass (m/s), angular velocity (rad/s)) of link `link`
+    /// in the world frame at the end of the last step. Impulse joints: the rigid
+    /// body's. Multibody: J_link · v from the multibody's generalized velocities,
+    /// because rapier refreshes the link bodies' velocities from them only at the start
+    /// of each substep, so after a step they lag by one substep.
+    fn link_velocity(&self, link: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let h = self.bodies[link];
+        if self.params.articulation == ArticulationKind::Multibody {
+            if let Some(id) = self.physics.multibody_joints.rigid_body_link(h) {
+                if let Some(mb) = self.physics.multibody_joints.get_multibody(id.multibody) {
+                    let jac = mb.body_jacobian(id.id);
+                    let v = mb.generalized_velocity();
+                    if jac.ncols() == v.len() {
+                        let mut out = [0.0; 6];
+                        for (r, o) in out.iter_mut().enumerate() {
+                            *o = (0..v.len()).map(|c| jac[(r, c)] * v[c]).sum();
+                        }
+                        return (
+                            Vector3::new(out[0], out[1], out[2]),
+                            Vector3::new(out[3], out[4], out[5]),
+                        );
+                    }
+                }
+            }
+        }
+        let b = &self.physics.bodies[h];
+        (g2v(b.linvel()), g2v(b.angvel()))
+    }
+
+    fn link_point_velocity(&self, link: usize, point_world_m: &Vector3<f64>) -> Vector3<f64> {
+        let (v, w) = self.link_velocity(link);
+        let com = g2v(self.body(link).center_of_mass());
+        v + w.cross(&(point_world_m - com))
+    }
+
     /// Base twist in the world frame: (linear velocity of the base-frame origin (m/s),
     /// angular velocity (rad/s)).
     pub fn base_twist(&self) -> (Vector3<f64>, Vector3<f64>) {
-        let b = self.body(0);
-        let origin = b.position().translation;
-        (g2v(b.velocity_at_point(origin)), g2v(b.angvel()))
+        let origin = g2v(self.body(0).position().translation);
+        (
+            self.link_point_velocity(0, &origin),
+            self.link_velocity(0).1,
+        )
     }
 
     /// Velocity of a point fixed to link `link`, given in world coordinates (m/s).
     pub fn point_velocity(&self, link: usize, point_world_m: &Vector3<f64>) -> Vector3<f64> {
-        g2v(self.body(link).velocity_at_point(v2g(point_world_m)))
+        self.link_point_velocity(link, point_world_m)
     }
 
     /// Pose of the named model frame (e.g. `rope_attachment`) in the world.
@@ -516,11 +581,11 @@ impl RobotWorld {
         let (f1, f2) = self.joint_frames(j);
         let rel = f1.inverse() * f2;
         let axis_w = f1.rotation * Vector3::x();
-        let (b1, b2) = (self.body(j.parent), self.body(j.child));
         match j.kind {
             JointKind::Prismatic => {
-                let p = v2g(&f2.translation.vector);
-                let v = g2v(b2.velocity_at_point(p)) - g2v(b1.velocity_at_point(p));
+                let p = f2.translation.vector;
+                let v =
+                    self.link_point_velocity(j.child, &p) - self.link_point_velocity(j.parent, &p);
                 (rel.translation.vector.x, axis_w.dot(&v))
             }
             _ => {
@@ -531,7 +596,8 @@ impl RobotWorld {
                 } else if angle < -std::f64::consts::PI {
                     angle += 2.0 * std::f64::consts::PI;
                 }
-                (angle, axis_w.dot(&(g2v(b2.angvel()) - g2v(b1.angvel()))))
+                let w = self.link_velocity(j.child).1 - self.link_velocity(j.parent).1;
+                (angle, axis_w.dot(&w))
             }
         }
     }
@@ -587,8 +653,9 @@ impl RobotWorld {
     }
 
     /// Actuator torque each joint received in the last step (N m or N), model order:
-    /// explicit: exactly the applied torque; implicit: the PD law evaluated on the
-    /// end-of-step state the motor constraint solved for (approximate, see docs).
+    /// explicit: exactly the applied torque; implicit: impulse joints −λ·n/dt from
+    /// the last substep's motor impulse, multibody the PD law evaluated on the
+    /// end-of-step state the motor solved for (see docs/robot-models.md).
     /// Joint friction is not included (see [`Self::joint_friction_torques`]).
     pub fn joint_torques(&self) -> &[f64] {
         &self.torque_nm
@@ -684,10 +751,30 @@ impl RobotWorld {
         self.physics.step();
         self.step_count += 1;
         if act.model == ActuatorModel::Implicit {
-            // the motor solves the PD law on the end-of-step state (q_{n+1} = q_n +
-            // dt q̇_{n+1}, q̇_{n+1}); evaluate that law on it. rapier's motor impulse is
-            // not used: with substepping it holds the last substep's impulse only.
+            // impulse joints: rapier writes back the motor impulse of the last substep
+            // (of dt / n); the torque the joint received in that substep is −λ n / dt
+            // (exact for that substep, and for the step when the load is steady).
+            // Multibody: rapier writes no motor impulse back; the motor solves the PD law
+            // on the end-of-step state, so evaluate that law on it.
+            let substeps = self
+                .physics
+                .integration_parameters
+                .num_solver_iterations
+                .max(1);
+            let per_s = substeps as f64 / self.params.dt_s;
             for k in 0..self.joints.len() {
+                if let JointHandle::Impulse(h) = self.joints[k].handle {
+                    if let Some(ij) = self.physics.impulse_joints.get(h) {
+                        let axis = self.joints[k].axis_index as usize;
+                        let rest_ff = if act.kp_nm_per_rad > 0.0 {
+                            0.0
+                        } else {
+                            self.command.tau_ff_nm[k]
+                        };
+                        self.torque_nm[k] = -ij.data.motors[axis].impulse * per_s + rest_ff;
+                        continue;
+                    }
+                }
                 let (q, qd) = self.joint_state(&self.joints[k]);
                 let ff = self.command.tau_ff_nm[k];
                 let effort = self.joints[k].effort;

@@ -3,7 +3,9 @@
 //! τ_j = −a_j · [Σ_{i below j} (c_i − p_j) × m_i g + Σ_{feet below j} (x_f − p_j) × F_f],
 //! i.e. the Jacobian-transpose of the foot forces plus the legs' own weight, within
 //! 1 % of the largest joint torque, at two gravity levels, in both articulations and
-//! both actuator models. Also: the floor carries the whole weight (Newton's 3rd law).
+//! both actuator models. Also: the floor carries the whole weight (Newton's 3rd law)
+//! and the stance settles (regression: multibody stance crept with rapier's single
+//! stabilization pass, impulse-joint implicit torque readout was 7 % off).
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use robot::actuator::{ActuatorModel, JointCommand};
@@ -69,7 +71,11 @@ fn check(kind: ArticulationKind, actuator: ActuatorModel, g: f64) {
     }
     let tau = w.joint_torques();
     let scale = reference.iter().fold(0.0_f64, |a, t| a.max(t.abs()));
-    assert!(scale > 0.5, "no load on the joints: {reference:?}");
+    // sanity: the legs carry the weight (largest torque ≈ 2 % of the weight in N, times 1 m)
+    assert!(
+        scale > 0.01 * weight,
+        "no load on the joints: {reference:?}"
+    );
     let friction = w.joint_friction_torques();
     for k in 0..tau.len() {
         // the joint receives actuator + friction torque; at rest friction is ≈ 0
@@ -86,7 +92,7 @@ fn check(kind: ArticulationKind, actuator: ActuatorModel, g: f64) {
 }
 
 #[test]
-#[ignore = "known gap: implicit torque readout is 7 % off (law on end-of-step state vs unconverged motor solve)"]
+#[ignore = "known gap: torques match to 0.15 %, but rapier's impulse-joint motors make the stance creep (base rises ~0.6 mm/s, joint velocity readout ~0.03 rad/s after 20 s); see docs/robot-models.md"]
 fn impulse_joints_implicit_earth_and_moon() {
     check(
         ArticulationKind::ImpulseJoints,
@@ -115,14 +121,12 @@ fn impulse_joints_explicit_earth_and_moon() {
 }
 
 #[test]
-#[ignore = "known gap: multibody stance does not settle (joint velocities ~0.05 rad/s after 10 s)"]
 fn multibody_implicit_earth_and_moon() {
     check(ArticulationKind::Multibody, ActuatorModel::Implicit, 9.81);
     check(ArticulationKind::Multibody, ActuatorModel::Implicit, 1.62);
 }
 
 #[test]
-#[ignore = "known gap: multibody stance does not settle (joint velocities ~0.05 rad/s after 10 s)"]
 fn multibody_explicit_earth_and_moon() {
     check(ArticulationKind::Multibody, ActuatorModel::Explicit, 9.81);
     check(ArticulationKind::Multibody, ActuatorModel::Explicit, 1.62);
