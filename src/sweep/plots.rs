@@ -138,10 +138,10 @@ pub fn draw(
                 // Text x: categories in order of first appearance.
                 let mut categories: Vec<String> = Vec::new();
                 for r in &rows {
-                    if let Some(c) = results.cell(r, &spec.x) {
-                        if !categories.iter().any(|k| k == c.as_ref()) {
-                            categories.push(c.into_owned());
-                        }
+                    if let Some(c) = results.cell(r, &spec.x)
+                        && !categories.iter().any(|k| k == c.as_ref())
+                    {
+                        categories.push(c.into_owned());
                     }
                 }
                 let series: Vec<Series> = keys

@@ -377,10 +377,10 @@ where
                     message: "the writer was poisoned by a panic".to_owned(),
                 }),
             };
-            if let Err(e) = appended {
-                if let Ok(mut slot) = write_error.lock() {
-                    slot.get_or_insert(e);
-                }
+            if let Err(e) = appended
+                && let Ok(mut slot) = write_error.lock()
+            {
+                slot.get_or_insert(e);
             }
             bar.inc(1);
         });
