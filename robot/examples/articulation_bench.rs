@@ -27,11 +27,8 @@ fn main() {
                 if k % 10 == 0 {
                     // 50 Hz policy rate at dt = 2 ms
                     let ff = leg_gravity_torques(w.model(), &w.world_from_links(), &g);
-                    w.set_command(JointCommand {
-                        q_target_rad: w.model().default_q.clone(),
-                        tau_ff_nm: ff,
-                    })
-                    .expect("cmd");
+                    w.set_command(JointCommand::new(w.model().default_q.clone(), ff))
+                        .expect("cmd");
                 }
                 w.step().expect("step");
             }

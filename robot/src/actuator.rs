@@ -195,6 +195,78 @@ pub struct JointCommand {
     pub q_target_rad: Vec<f64>,
     /// Feed-forward torques τ_ff (N m), e.g. leg gravity compensation.
     pub tau_ff_nm: Vec<f64>,
+    /// Per-joint PD stiffness kp (N m/rad), finite and ≥ 0; empty (default) = the
+    /// global `ActuatorParams::kp_nm_per_rad` for every joint.
+    #[serde(default)]
+    pub kp_nm_per_rad: Vec<f64>,
+    /// Per-joint PD damping kd (N m s/rad), finite and ≥ 0; empty (default) = the
+    /// global `ActuatorParams::kd_nms_per_rad` for every joint.
+    #[serde(default)]
+    pub kd_nms_per_rad: Vec<f64>,
+}
+
+impl JointCommand {
+    /// Targets and feed-forward with the global gains.
+    pub fn new(q_target_rad: Vec<f64>, tau_ff_nm: Vec<f64>) -> Self {
+        Self {
+            q_target_rad,
+            tau_ff_nm,
+            ..Self::default()
+        }
+    }
+
+    /// The same command with per-joint gains (each vector empty or one per joint).
+    pub fn with_gains(mut self, kp_nm_per_rad: Vec<f64>, kd_nms_per_rad: Vec<f64>) -> Self {
+        self.kp_nm_per_rad = kp_nm_per_rad;
+        self.kd_nms_per_rad = kd_nms_per_rad;
+        self
+    }
+
+    /// (kp, kd) of joint `k`: the per-joint value where given, else the global one.
+    pub fn gains(&self, k: usize, params: &ActuatorParams) -> (f64, f64) {
+        (
+            self.kp_nm_per_rad
+                .get(k)
+                .copied()
+                .unwrap_or(params.kp_nm_per_rad),
+            self.kd_nms_per_rad
+                .get(k)
+                .copied()
+                .unwrap_or(params.kd_nms_per_rad),
+        )
+    }
+
+    /// Check lengths (`q_target_rad`, `tau_ff_nm`: `n`; gains: 0 or `n`) and that
+    /// the gains are finite and ≥ 0.
+    pub fn validate(&self, n: usize) -> Result<(), ActuatorError> {
+        for (name, len, optional) in [
+            ("q_target_rad", self.q_target_rad.len(), false),
+            ("tau_ff_nm", self.tau_ff_nm.len(), false),
+            ("kp_nm_per_rad", self.kp_nm_per_rad.len(), true),
+            ("kd_nms_per_rad", self.kd_nms_per_rad.len(), true),
+        ] {
+            if len != n && !(optional && len == 0) {
+                return Err(ActuatorError::Length {
+                    name,
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        for (name, gains) in [
+            ("kp_nm_per_rad", &self.kp_nm_per_rad),
+            ("kd_nms_per_rad", &self.kd_nms_per_rad),
+        ] {
+            if let Some(&value) = gains.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                return Err(ActuatorError::OutOfRange {
+                    name,
+                    value,
+                    allowed: "finite and >= 0",
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -214,6 +286,20 @@ mod tests {
         assert_eq!(friction_torque_nm(0.0, 0.1, 0.02, 0.1), 0.0);
         let p = ActuatorParams::default();
         assert_eq!(p.action_to_target(&[1.0], &[0.2]).unwrap(), vec![0.5]);
+        let c = JointCommand::new(vec![0.0; 2], vec![0.0; 2]);
+        assert_eq!(c.gains(1, &p), (p.kp_nm_per_rad, p.kd_nms_per_rad));
+        let c = c.with_gains(vec![3.0, 4.0], vec![0.1, 0.2]);
+        assert_eq!(c.gains(1, &p), (4.0, 0.2));
+        assert!(c.validate(2).is_ok());
+        assert!(c.validate(3).is_err());
+        let bad = c.clone().with_gains(vec![3.0, -4.0], vec![]);
+        assert!(matches!(
+            bad.validate(2),
+            Err(ActuatorError::OutOfRange { value, .. }) if value == -4.0
+        ));
+        let old: JointCommand =
+            serde_json::from_str(r#"{"q_target_rad":[0.0],"tau_ff_nm":[0.0]}"#).unwrap();
+        assert!(old.kp_nm_per_rad.is_empty() && old.validate(1).is_ok());
         assert!(
             ActuatorParams {
                 kp_nm_per_rad: -1.0,

@@ -445,10 +445,7 @@ impl RobotWorld {
             joints,
             feet,
             floor,
-            command: JointCommand {
-                q_target_rad: q0_rad.to_vec(),
-                tau_ff_nm: vec![0.0; n],
-            },
+            command: JointCommand::new(q0_rad.to_vec(), vec![0.0; n]),
             torque_nm: vec![0.0; n],
             friction_nm: vec![0.0; n],
             external: Vec::new(),
@@ -612,22 +609,10 @@ impl RobotWorld {
         self.joints.iter().map(|j| self.joint_state(j).1).collect()
     }
 
-    /// Set the joint command (targets and feed-forward), held until changed.
+    /// Set the joint command (targets, feed-forward, optional per-joint gains), held
+    /// until changed.
     pub fn set_command(&mut self, command: JointCommand) -> Result<(), WorldError> {
-        let n = self.joints.len();
-        for (name, len) in [
-            ("q_target_rad", command.q_target_rad.len()),
-            ("tau_ff_nm", command.tau_ff_nm.len()),
-        ] {
-            if len != n {
-                return Err(ActuatorError::Length {
-                    name,
-                    expected: n,
-                    got: len,
-                }
-                .into());
-            }
-        }
+        command.validate(self.joints.len())?;
         self.command = command;
         Ok(())
     }
@@ -680,6 +665,7 @@ impl RobotWorld {
             let (q, qd) = states[k];
             let qt = self.command.q_target_rad[k];
             let ff = self.command.tau_ff_nm[k];
+            let (kp, kd) = self.command.gains(k, &act);
             let fr = friction_torque_nm(
                 qd,
                 act.coulomb_friction_nm,
@@ -690,21 +676,13 @@ impl RobotWorld {
             let mut explicit = fr;
             match act.model {
                 ActuatorModel::Explicit => {
-                    let tau = pd_torque_nm(
-                        act.kp_nm_per_rad,
-                        act.kd_nms_per_rad,
-                        qt,
-                        q,
-                        qd,
-                        ff,
-                        j.effort,
-                    );
+                    let tau = pd_torque_nm(kp, kd, qt, q, qd, ff, j.effort);
                     self.torque_nm[k] = tau;
                     explicit += tau;
                 }
                 ActuatorModel::Implicit => {
-                    let (target, rest_ff) = if act.kp_nm_per_rad > 0.0 {
-                        (qt + ff / act.kp_nm_per_rad, 0.0)
+                    let (target, rest_ff) = if kp > 0.0 {
+                        (qt + ff / kp, 0.0)
                     } else {
                         (qt, ff)
                     };
@@ -716,12 +694,7 @@ impl RobotWorld {
                     };
                     let set = |data: &mut GenericJoint| {
                         data.set_motor_model(j.axis_index, MotorModel::ForceBased);
-                        data.set_motor_position(
-                            j.axis_index,
-                            target,
-                            act.kp_nm_per_rad,
-                            act.kd_nms_per_rad,
-                        );
+                        data.set_motor_position(j.axis_index, target, kp, kd);
                         data.set_motor_max_force(j.axis_index, effort);
                     };
                     match j.handle {
@@ -763,10 +736,11 @@ impl RobotWorld {
                 .max(1);
             let per_s = substeps as f64 / self.params.dt_s;
             for k in 0..self.joints.len() {
+                let (kp, kd) = self.command.gains(k, &act);
                 if let JointHandle::Impulse(h) = self.joints[k].handle {
                     if let Some(ij) = self.physics.impulse_joints.get(h) {
                         let axis = self.joints[k].axis_index as usize;
-                        let rest_ff = if act.kp_nm_per_rad > 0.0 {
+                        let rest_ff = if kp > 0.0 {
                             0.0
                         } else {
                             self.command.tau_ff_nm[k]
@@ -778,18 +752,10 @@ impl RobotWorld {
                 let (q, qd) = self.joint_state(&self.joints[k]);
                 let ff = self.command.tau_ff_nm[k];
                 let effort = self.joints[k].effort;
-                self.torque_nm[k] = if act.kp_nm_per_rad > 0.0 {
-                    pd_torque_nm(
-                        act.kp_nm_per_rad,
-                        act.kd_nms_per_rad,
-                        self.command.q_target_rad[k],
-                        q,
-                        qd,
-                        ff,
-                        effort,
-                    )
+                self.torque_nm[k] = if kp > 0.0 {
+                    pd_torque_nm(kp, kd, self.command.q_target_rad[k], q, qd, ff, effort)
                 } else {
-                    pd_torque_nm(0.0, act.kd_nms_per_rad, 0.0, 0.0, qd, 0.0, effort) + ff
+                    pd_torque_nm(0.0, kd, 0.0, 0.0, qd, 0.0, effort) + ff
                 };
             }
         }

@@ -26,11 +26,8 @@ fn check(kind: ArticulationKind, actuator: ActuatorModel, g: f64) {
     let gravity = Vector3::new(0.0, 0.0, -g);
     for _ in 0..1500 {
         let tau_ff = leg_gravity_torques(w.model(), &w.world_from_links(), &gravity);
-        w.set_command(JointCommand {
-            q_target_rad: w.model().default_q.clone(),
-            tau_ff_nm: tau_ff,
-        })
-        .unwrap();
+        w.set_command(JointCommand::new(w.model().default_q.clone(), tau_ff))
+            .unwrap();
         w.step().unwrap();
     }
     let m = w.model().clone();

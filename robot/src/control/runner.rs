@@ -419,6 +419,7 @@ impl ClosedLoop {
                 .set_command(JointCommand {
                     q_target_rad: targets.q_target_rad.clone(),
                     tau_ff_nm: tau_ff,
+                    ..JointCommand::default()
                 })
                 .map_err(|e| E::from(e.into()))?;
             self.world.step().map_err(|e| E::from(e.into()))?;
