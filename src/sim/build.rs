@@ -225,13 +225,15 @@ fn controller_for(
             .map_err(SimError::Control)?;
             Ok(Box::new(c))
         }
-        ControllerKind::Pose => Err(build_error(
-            "controller.kind",
-            format!(
-                "the built-in `pose` controller is not available in this build; use \
-                 `walk`, `hold` or `policy`"
-            ),
-        )),
+        ControllerKind::Pose => {
+            let c = robot::control::pose::PoseController::new(
+                model,
+                robot::control::walk::WalkParams::default(),
+                &actuator,
+            )
+            .map_err(SimError::Control)?;
+            Ok(Box::new(c))
+        }
     }
 }
 
