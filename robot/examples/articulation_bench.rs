@@ -1,52 +1,113 @@
-//! Steps/s and standing accuracy of the two articulations with the built-in robot
-//! standing under PD + leg gravity compensation at dt = 2 ms.
-//! Run: `cargo run --release -p robot --example articulation_bench`.
+//! Steps/s, stability and standing accuracy of the four articulation × actuator
+//! combinations with the built-in robot standing under PD + leg gravity compensation
+//! (command refreshed at 50 Hz), at several physics steps.
+//! Run: `cargo run --release -p robot --example articulation_bench [dt_ms ...]`.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use robot::actuator::{ActuatorModel, JointCommand};
 use robot::gravity_comp::leg_gravity_torques;
 use robot::{ArticulationKind, RobotWorld, WorldParams, magnecko};
 use std::time::Instant;
 
+/// Largest |τ + τ_f − τ_ref| / max |τ_ref|, τ_ref the static inverse dynamics from
+/// the measured foot forces (as in tests/standing_torques.rs).
+fn torque_error(w: &RobotWorld, g: &Vector3<f64>) -> f64 {
+    let m = w.model();
+    let poses = w.world_from_links();
+    let contacts = w.foot_contacts();
+    let mut reference = Vec::new();
+    for j in m.actuated_joints() {
+        let f = poses[j.parent] * j.parent_from_joint;
+        let a = f.rotation * j.axis.into_inner();
+        let p = f.translation.vector;
+        let below = m.subtree(j.child);
+        let mut moment = Vector3::zeros();
+        for &l in &below {
+            let c = (poses[l] * Point3::from(m.links[l].com_in_link_m)).coords;
+            moment += (c - p).cross(&(m.links[l].mass_kg * g));
+        }
+        for c in contacts.iter().filter(|c| below.contains(&c.link)) {
+            moment += (Vector3::from(c.point_world_m) - p).cross(&Vector3::from(c.force_world_n));
+        }
+        reference.push(-a.dot(&moment));
+    }
+    let scale = reference.iter().fold(0.0_f64, |a, t| a.max(t.abs()));
+    let (tau, fr) = (w.joint_torques(), w.joint_friction_torques());
+    (0..tau.len())
+        .map(|k| (tau[k] + fr[k] - reference[k]).abs() / scale)
+        .fold(0.0, f64::max)
+}
+
 fn main() {
+    let dts_ms: Vec<f64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let dts_ms = if dts_ms.is_empty() {
+        vec![2.0, 4.0, 5.0, 8.0]
+    } else {
+        dts_ms
+    };
     let model = magnecko::model();
-    for kind in [ArticulationKind::ImpulseJoints, ArticulationKind::Multibody] {
-        for act in [ActuatorModel::Implicit, ActuatorModel::Explicit] {
-            let mut params = WorldParams {
-                articulation: kind,
-                ..WorldParams::default()
-            };
-            params.actuator = magnecko::actuator_params();
-            params.actuator.model = act;
-            let start = Isometry3::translation(0.0, 0.0, magnecko::default_base_height_m() + 0.002);
-            let mut w = RobotWorld::new(&model, params, start, &model.default_q).expect("world");
-            let g = Vector3::new(0.0, 0.0, -9.81);
-            let steps = 10_000;
-            let t0 = Instant::now();
-            for k in 0..steps {
-                if k % 10 == 0 {
-                    // 50 Hz policy rate at dt = 2 ms
-                    let ff = leg_gravity_torques(w.model(), &w.world_from_links(), &g);
-                    w.set_command(JointCommand::new(w.model().default_q.clone(), ff))
-                        .expect("cmd");
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    println!(
+        "| kind | actuator | dt (ms) | steps/s | x real time | stands | torque error | max abs qdot (rad/s) |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    for &dt_ms in &dts_ms {
+        for kind in [ArticulationKind::ImpulseJoints, ArticulationKind::Multibody] {
+            for act in [ActuatorModel::Explicit, ActuatorModel::Implicit] {
+                let mut params = WorldParams {
+                    articulation: kind,
+                    dt_s: dt_ms * 1e-3,
+                    ..WorldParams::default()
+                };
+                params.actuator = magnecko::actuator_params();
+                params.actuator.model = act;
+                let start =
+                    Isometry3::translation(0.0, 0.0, magnecko::default_base_height_m() + 0.002);
+                let mut w =
+                    RobotWorld::new(&model, params, start, &model.default_q).expect("world");
+                let decimation = ((0.02 / params.dt_s).round() as usize).max(1);
+                // 4 s simulated: 2 s to settle, 2 s timed
+                let steps = (4.0 / params.dt_s).round() as usize;
+                let mut t0 = Instant::now();
+                let mut ok = true;
+                for k in 0..steps {
+                    if k == steps / 2 {
+                        t0 = Instant::now();
+                    }
+                    if k % decimation == 0 {
+                        let ff = leg_gravity_torques(w.model(), &w.world_from_links(), &g);
+                        w.set_command(JointCommand::new(w.model().default_q.clone(), ff))
+                            .expect("cmd");
+                    }
+                    if w.step().is_err() {
+                        ok = false;
+                        break;
+                    }
                 }
-                w.step().expect("step");
+                let timed = steps - steps / 2;
+                let el = t0.elapsed().as_secs_f64();
+                let h = w.world_from_base().translation.z;
+                let contacts = w.foot_contacts();
+                let stands = ok && h > 0.2 && h < 0.32 && contacts.iter().all(|c| c.in_contact);
+                let vmax = w
+                    .joint_velocities()
+                    .iter()
+                    .fold(0.0_f64, |a, v| a.max(v.abs()));
+                let err = if stands {
+                    format!("{:.2} %", 100.0 * torque_error(&w, &g))
+                } else {
+                    "-".into()
+                };
+                println!(
+                    "| {kind:?} | {act:?} | {dt_ms} | {:.0} | {:.0} | {} | {err} | {vmax:.1e} |",
+                    timed as f64 / el,
+                    timed as f64 * params.dt_s / el,
+                    if stands { "yes" } else { "no" },
+                );
             }
-            let el = t0.elapsed().as_secs_f64();
-            let q = w.joint_positions();
-            let err = q
-                .iter()
-                .zip(&w.model().default_q)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            let h = w.world_from_base().translation.z;
-            println!(
-                "{kind:?} {act:?}: {:.0} steps/s ({:.0}x real time), max |q - q_def| = {:.2e} rad, base height {:.4} m",
-                steps as f64 / el,
-                steps as f64 * w.dt_s() / el,
-                err,
-                h
-            );
         }
     }
 }

@@ -139,7 +139,7 @@ enum JointHandle {
     Multibody(MultibodyJointHandle),
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 struct SimJoint {
     handle: JointHandle,
     parent: usize,
@@ -660,9 +660,11 @@ impl RobotWorld {
                 b.reset_torques(false);
             }
         }
-        let states: Vec<(f64, f64)> = self.joints.iter().map(|j| self.joint_state(j)).collect();
-        for (k, j) in self.joints.clone().iter().enumerate() {
-            let (q, qd) = states[k];
+        // every joint's state is read before any torque is applied (forces do not move
+        // bodies before the step, so reading inside the loop is equivalent)
+        for k in 0..self.joints.len() {
+            let j = self.joints[k];
+            let (q, qd) = self.joint_state(&j);
             let qt = self.command.q_target_rad[k];
             let ff = self.command.tau_ff_nm[k];
             let (kp, kd) = self.command.gains(k, &act);
@@ -713,7 +715,7 @@ impl RobotWorld {
                     }
                 }
             }
-            self.apply_joint_effort(j, explicit);
+            self.apply_joint_effort(&j, explicit);
         }
         for (link, p, f) in std::mem::take(&mut self.external) {
             let h = self.bodies[link];
