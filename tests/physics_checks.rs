@@ -193,9 +193,16 @@ fn standing_robot_feels_g_minus_offload_over_m() {
         ((g_eff - expected) / expected).abs() < 0.005,
         "g_eff = {g_eff}, g_E − F/m = {expected}"
     );
-    // and the summary's whole-run figure is the same quantity
+    // and the summary's whole-run figure is the same quantity, taken over
+    // the whole run (the start transient included: while the robot settles
+    // a few mm the rope pays out and guide friction raises the offload)
     let s = &result.summary;
-    assert!((s.effective_gravity_mps2 - expected).abs() / expected < 0.1);
+    let whole_run = mean(result.series.iter().map(|r| r.ground_load_n)) / m;
+    assert!(
+        (s.effective_gravity_mps2 - whole_run).abs() / whole_run < 0.005,
+        "summary g_eff = {}, mean ground load / m = {whole_run}",
+        s.effective_gravity_mps2
+    );
     assert!(!s.fell);
 }
 

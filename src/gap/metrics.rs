@@ -315,7 +315,10 @@ pub fn gait_figures(contacts: &[Vec<bool>], step_dt_s: f64) -> (f64, f64) {
     } else {
         rates.iter().sum::<f64>() / rates.len() as f64
     };
-    (frequency, in_contact as f64 / (feet * contacts.len()) as f64)
+    (
+        frequency,
+        in_contact as f64 / (feet * contacts.len()) as f64,
+    )
 }
 
 /// Every metric of a run: the summary's, the series', and the reward terms.

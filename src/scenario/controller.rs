@@ -27,11 +27,13 @@ pub enum ControllerKind {
 #[serde(rename_all = "snake_case")]
 pub enum ActuatorMode {
     /// The PD law is part of the physics step (a rapier joint motor), so it
-    /// stays stable at high gains.
-    #[default]
+    /// stays stable at high gains. With impulse joints its stance does not
+    /// come fully to rest (docs/robot-models.md).
     Implicit,
     /// The PD torque τ = kp (q* − q) − kd q̇ is computed from the state at the
-    /// start of the step and applied as a torque, as a motor driver does.
+    /// start of the step and applied as a torque, as a motor driver does. The
+    /// default: the torque reported is exactly the torque applied.
+    #[default]
     Explicit,
 }
 
@@ -86,7 +88,7 @@ impl Default for ControllerParams {
             kind: ControllerKind::Walk,
             policy_rate_hz: 50.0,
             action_scale: 0.3,
-            actuator: ActuatorMode::Implicit,
+            actuator: ActuatorMode::Explicit,
             kp_nm_per_rad: 30.0,
             kd_nms_per_rad: 1.0,
             leg_gravity_compensation: true,

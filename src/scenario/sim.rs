@@ -16,11 +16,14 @@ pub const MAX_DURATION_S: f64 = 600.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Articulation {
-    /// A reduced-coordinate multibody: joints hold exactly.
-    #[default]
+    /// A reduced-coordinate multibody: joints hold exactly. About 4x slower
+    /// than impulse joints (docs/robot-models.md).
     Multibody,
     /// Rigid bodies tied by impulse joints: joints are constraints solved
-    /// with the contacts, and may drift slightly.
+    /// with the contacts, and may drift slightly. The default: it passes the
+    /// same standing-torque fidelity tests as the multibody (within 1 %) at
+    /// about 4x the speed (docs/robot-models.md).
+    #[default]
     Impulse,
 }
 
@@ -36,7 +39,7 @@ pub struct SimParams {
     /// Seed of every random draw in the run (noise, initial perturbations).
     /// Default 0. The same scenario and seed give the same run.
     pub seed: u64,
-    /// Joint model. Default `multibody`.
+    /// Joint model. Default `impulse`.
     pub articulation: Articulation,
 }
 
@@ -46,7 +49,7 @@ impl Default for SimParams {
             dt_s: 0.002,
             duration_s: 15.0,
             seed: 0,
-            articulation: Articulation::Multibody,
+            articulation: Articulation::Impulse,
         }
     }
 }
