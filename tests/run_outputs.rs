@@ -150,3 +150,51 @@ fn bad_input_exits_with_code_2() {
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("attachment_link"));
 }
+
+/// A learned policy declared in the scenario runs end to end through `run`:
+/// the shipped ONNX fixture (48 observations, 12 actions: Isaac Lab's flat
+/// velocity layout for the built-in robot) drives the robot for 0.2 s.
+#[test]
+fn onnx_policy_from_the_scenario_runs() {
+    let out = std::env::temp_dir().join(format!("offload-twin-policy-{}", std::process::id()));
+    let fixture = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/robot/tests/fixtures/tiny_policy.onnx"
+    );
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+        .args(["run", "--no-record", "--duration-s", "0.2", "--out"])
+        .arg(&out)
+        .args(["--set", "controller.kind=\"policy\"", "--set"])
+        .arg(format!("controller.policy.path=\"{fixture}\""))
+        .args([
+            "--set",
+            "controller.policy.observation_preset=\"isaac_lab_flat_velocity\"",
+        ])
+        .output()
+        .expect("runs the binary");
+    assert!(
+        status.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    assert!(summary["duration_s"].as_f64().expect("duration") > 0.19);
+    // a wrong declared layout is refused with both dimensions named
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+        .args(["run", "--no-record", "--duration-s", "0.2", "--out"])
+        .arg(&out)
+        .args(["--set", "controller.kind=\"policy\"", "--set"])
+        .arg(format!("controller.policy.path=\"{fixture}\""))
+        .args([
+            "--set",
+            "controller.policy.observation_preset=\"paper_actor_66\"",
+        ])
+        .output()
+        .expect("runs the binary");
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("48") && err.contains("66"), "stderr: {err}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -1,7 +1,7 @@
 //! `[controller]`: which controller drives the joints, at what rate, and how
 //! its joint targets become torques.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
@@ -37,16 +37,10 @@ pub enum ActuatorMode {
     Explicit,
 }
 
-/// `[controller.policy]`: a learned policy. Extended by the controllers.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PolicyParams {
-    /// The ONNX file. Required with `kind = "policy"`, and it must exist.
-    /// Relative paths are relative to the scenario file's folder (to the
-    /// current folder when given with `--set`); after loading it is absolute.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub path: Option<PathBuf>,
-}
+/// `[controller.policy]`: a learned policy, as the robot crate declares it
+/// (ONNX path, observation layout, joint order, action scale and offset, PD
+/// gains, decimation; docs/policies.md). An empty `path` means none.
+pub use robot::control::policy::PolicyParams;
 
 /// Highest control rate accepted, Hz.
 pub const MAX_POLICY_RATE_HZ: f64 = 1000.0;
@@ -64,7 +58,7 @@ pub struct ControllerParams {
     /// σ_a in q* = σ_a·a + q_def, rad per unit action. Default 0.3 (paper,
     /// MDP). Allowed range (0, 2].
     pub action_scale: f64,
-    /// How the PD law is applied. Default `implicit`.
+    /// How the PD law is applied. Default `explicit`.
     pub actuator: ActuatorMode,
     /// PD stiffness of every joint, N·m/rad. Default 30 (*estimate*: the
     /// paper does not give its gains; 30 N·m/rad holds a 15.65 kg quadruped
@@ -116,9 +110,9 @@ impl ControllerParams {
 
     /// Join a relative policy path to `base_dir`.
     pub(crate) fn resolve(&mut self, base_dir: &Path) {
-        if let Some(path) = &self.policy.path {
-            let joined = base_dir.join(path);
-            self.policy.path = Some(std::path::absolute(&joined).unwrap_or(joined));
+        if !self.policy.path.as_os_str().is_empty() {
+            let joined = base_dir.join(&self.policy.path);
+            self.policy.path = std::path::absolute(&joined).unwrap_or(joined);
         }
     }
 
@@ -169,16 +163,19 @@ impl ControllerParams {
             1e3,
             "N·m·s/rad",
         );
-        match (&self.policy.path, self.kind) {
-            (None, ControllerKind::Policy) => c.push(
-                "controller.policy.path",
-                "`kind = \"policy\"` needs the ONNX file in `[controller.policy] path`",
-            ),
-            (Some(path), ControllerKind::Policy) if !path.is_file() => c.push(
-                "controller.policy.path",
-                format!("no policy file at {}", path.display()),
-            ),
-            _ => {}
+        let path = &self.policy.path;
+        if self.kind == ControllerKind::Policy {
+            if path.as_os_str().is_empty() {
+                c.push(
+                    "controller.policy.path",
+                    "`kind = \"policy\"` needs the ONNX file in `[controller.policy] path`",
+                );
+            } else if !path.is_file() {
+                c.push(
+                    "controller.policy.path",
+                    format!("no policy file at {}", path.display()),
+                );
+            }
         }
     }
 }

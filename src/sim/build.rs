@@ -203,17 +203,16 @@ fn controller_for(
             Ok(Box::new(c))
         }
         ControllerKind::Policy => {
-            let path = scenario.controller.policy.path.clone().ok_or_else(|| {
-                build_error("controller.policy.path", "kind = \"policy\" needs a path")
-            })?;
-            let params = robot::control::policy::PolicyParams {
-                path,
-                ..Default::default()
-            };
+            let params = &scenario.controller.policy;
+            if params.path.as_os_str().is_empty() {
+                return Err(build_error(
+                    "controller.policy.path",
+                    "kind = \"policy\" needs a path",
+                ));
+            }
             let names: Vec<&str> = model.actuated_joints().map(|j| j.name.as_str()).collect();
-            let c =
-                robot::control::policy::PolicyController::new(&params, &names, &model.default_q)
-                    .map_err(SimError::Control)?;
+            let c = robot::control::policy::PolicyController::new(params, &names, &model.default_q)
+                .map_err(SimError::Control)?;
             Ok(Box::new(c))
         }
         ControllerKind::Walk => {
