@@ -62,6 +62,13 @@ pub fn summary_table(s: &Summary) -> String {
             ),
         ),
         (
+            "pose error",
+            format!(
+                "height {:.4} m, pitch {:.4} rad, yaw rate {:.3} rad/s (means)",
+                s.base_height_error_mean_m, s.pitch_error_mean_rad, s.yaw_rate_error_mean_radps
+            ),
+        ),
+        (
             "effective gravity",
             format!(
                 "{:.3} m/s² (target {:.3})",

@@ -338,3 +338,29 @@ fn same_scenario_and_seed_give_identical_results() {
     assert_eq!(a.summary.without_timing(), b.summary.without_timing());
     assert_eq!(a.series, b.series);
 }
+
+/// The summary's pose errors are the tracking errors of the commanded height
+/// and pitch: small for the pose controller holding the commanded pose on the
+/// rig, and the size of the offset for a hold controller that ignores a
+/// commanded height 6 cm above its own.
+#[test]
+fn pose_errors_measure_tracking_of_the_command() {
+    let base = [
+        "controller.kind=\"pose\"",
+        "command.schedule[0].base_height_m=0.32",
+    ];
+    let scenario = rig_scenario(&base);
+    let held = run(&scenario, 2.0).summary;
+    assert!(held.base_height_error_mean_m < 0.02, "{held:?}");
+    assert!(held.pitch_error_mean_rad < 0.05, "{held:?}");
+    let ignored = run(
+        &rig_scenario(&["command.schedule[0].base_height_m=0.36"]),
+        2.0,
+    )
+    .summary;
+    let own_height_m = 0.36 - ignored.base_height_error_mean_m;
+    assert!(
+        ignored.base_height_error_mean_m > 0.04 && own_height_m > 0.28 && own_height_m < 0.31,
+        "{ignored:?}"
+    );
+}

@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SUMMARY_KEYS: [&str; 16] = [
+const SUMMARY_KEYS: [&str; 19] = [
     "duration_s",
     "fell",
     "mean_power_w",
@@ -17,6 +17,9 @@ const SUMMARY_KEYS: [&str; 16] = [
     "mean_winding_power_w",
     "velocity_error_mean_mps",
     "velocity_error_std_mps",
+    "base_height_error_mean_m",
+    "pitch_error_mean_rad",
+    "yaw_rate_error_mean_radps",
     "max_radial_offset_m",
     "max_radial_error_n",
     "max_vertical_error_n",

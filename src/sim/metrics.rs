@@ -6,6 +6,8 @@
 //!   the paper's r_Joint and r_Winding (sum of joints), W;
 //! - velocity error: per control step, |v_cmd − v| of the planar (x, y)
 //!   velocity in the heading frame; its mean and standard deviation, m/s;
+//! - pose errors (the base-pose task): means over the control steps of
+//!   |z_base − h_cmd|, |pitch − pitch_cmd| and |yaw rate − yaw rate_cmd|;
 //! - rig figures (`max_radial_offset_m`, `max_radial_error_n` = F_r,
 //!   `max_vertical_error_n` = |F_z|, offload = vertical rope force on the
 //!   robot): over every physics step; 0 without rig;
@@ -15,7 +17,7 @@
 use serde::Serialize;
 
 use super::coupled::{CoupledSim, StepRecord};
-use crate::scenario::Scenario;
+use crate::scenario::{BaseCommand, Scenario};
 
 /// Why and when a run stopped early.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -59,6 +61,13 @@ pub struct Summary {
     pub velocity_error_mean_mps: f64,
     /// Standard deviation of the planar velocity error, m/s.
     pub velocity_error_std_mps: f64,
+    /// Mean |base height − commanded base height| over the run, m (the
+    /// base-pose task's height tracking; the walk holds its own height).
+    pub base_height_error_mean_m: f64,
+    /// Mean |base pitch − commanded pitch| over the run, rad.
+    pub pitch_error_mean_rad: f64,
+    /// Mean |yaw rate − commanded yaw rate| over the run, rad/s.
+    pub yaw_rate_error_mean_radps: f64,
     /// Largest horizontal distance attachment – guide exit, m.
     pub max_radial_offset_m: f64,
     /// Largest horizontal rope force on the robot F_r, N.
@@ -114,6 +123,9 @@ pub struct SummaryAccumulator {
     winding_power_sum_w: f64,
     velocity_error_sum: f64,
     velocity_error_sq_sum: f64,
+    height_error_sum_m: f64,
+    pitch_error_sum_rad: f64,
+    yaw_rate_error_sum_radps: f64,
     fall_time_s: Option<f64>,
     last_t_s: f64,
 }
@@ -136,13 +148,19 @@ impl SummaryAccumulator {
             winding_power_sum_w: 0.0,
             velocity_error_sum: 0.0,
             velocity_error_sq_sum: 0.0,
+            height_error_sum_m: 0.0,
+            pitch_error_sum_rad: 0.0,
+            yaw_rate_error_sum_radps: 0.0,
             fall_time_s: None,
             last_t_s: 0.0,
         }
     }
 
-    /// Add one control step.
-    pub fn push(&mut self, record: &StepRecord) {
+    /// Add one control step, taken under `command`.
+    pub fn push(&mut self, record: &StepRecord, command: &BaseCommand) {
+        self.height_error_sum_m += (record.base_position_m[2] - command.base_height_m).abs();
+        self.pitch_error_sum_rad += (record.base_rpy_rad[1] - command.pitch_rad).abs();
+        self.yaw_rate_error_sum_radps += (record.actual[2] - record.command[2]).abs();
         self.steps += 1;
         self.joint_power_sum_w += record.joint_power_w;
         self.winding_power_sum_w += record.winding_power_w;
@@ -193,6 +211,9 @@ impl SummaryAccumulator {
             mean_winding_power_w: self.winding_power_sum_w / n,
             velocity_error_mean_mps: mean_error,
             velocity_error_std_mps: var.sqrt(),
+            base_height_error_mean_m: self.height_error_sum_m / n,
+            pitch_error_mean_rad: self.pitch_error_sum_rad / n,
+            yaw_rate_error_mean_radps: self.yaw_rate_error_sum_radps / n,
             max_radial_offset_m: stats.max_radial_offset_m,
             max_radial_error_n: stats.max_radial_error_n,
             max_vertical_error_n: stats.max_vertical_error_n,

@@ -242,7 +242,7 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
         let command = scenario.command.at(t_s);
         match sim.step_control(&command) {
             Ok(record) => {
-                accumulator.push(&record);
+                accumulator.push(&record, &command);
                 if let Some(csv) = csv.as_mut()
                     && k % csv_every == 0
                 {
