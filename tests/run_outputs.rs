@@ -164,38 +164,29 @@ fn onnx_policy_from_the_scenario_runs() {
         env!("CARGO_MANIFEST_DIR"),
         "/robot/tests/fixtures/tiny_policy.onnx"
     );
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
-        .args(["run", "--no-record", "--duration-s", "0.2", "--out"])
-        .arg(&out)
-        .args(["--set", "controller.kind=\"policy\"", "--set"])
-        .arg(format!("controller.policy.path=\"{fixture}\""))
-        .args([
-            "--set",
-            "controller.policy.observation_preset=\"isaac_lab_flat_velocity\"",
-        ])
-        .output()
-        .expect("runs the binary");
+    let run_with_preset = |preset: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+            .args(["run", "--no-record", "--duration-s", "0.2", "--out"])
+            .arg(&out)
+            .args(["--set", "controller.kind=\"policy\"", "--set"])
+            .arg(format!("controller.policy.path=\"{fixture}\""))
+            .arg("--set")
+            .arg(format!("controller.policy.observation_preset=\"{preset}\""))
+            .output()
+            .expect("runs the binary")
+    };
+    let good = run_with_preset("isaac_lab_flat_velocity");
     assert!(
-        status.status.success(),
+        good.status.success(),
         "stderr: {}",
-        String::from_utf8_lossy(&status.stderr)
+        String::from_utf8_lossy(&good.stderr)
     );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
             .expect("json");
     assert!(summary["duration_s"].as_f64().expect("duration") > 0.19);
     // a wrong declared layout is refused with both dimensions named
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
-        .args(["run", "--no-record", "--duration-s", "0.2", "--out"])
-        .arg(&out)
-        .args(["--set", "controller.kind=\"policy\"", "--set"])
-        .arg(format!("controller.policy.path=\"{fixture}\""))
-        .args([
-            "--set",
-            "controller.policy.observation_preset=\"paper_actor_66\"",
-        ])
-        .output()
-        .expect("runs the binary");
+    let bad = run_with_preset("paper_actor_66");
     assert!(!bad.status.success());
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("48") && err.contains("66"), "stderr: {err}");
