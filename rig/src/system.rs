@@ -506,16 +506,22 @@ impl Rig {
             Some(ea_n) => {
                 let c = self.params.rope.damping_ns_per_m;
                 let k = ea_n / l0;
-                // Residual g(v1) = m (v1 − v0) − h (T − P), increasing in v1.
-                let residual = |v1: f64| {
+                // Rope tension once the spring end moves at v1 over the sub-step.
+                let tension_at = |v1: f64| {
                     let x1 = x0 + h_s * v1;
-                    let (t, _) = rope_tension_n(
+                    rope_tension_n(
                         ea_n,
                         c,
                         l0,
                         route_m - x1 + robot_length_m,
                         robot_length_rate_mps - v1,
-                    );
+                    )
+                    .0
+                };
+                // Residual g(v1) = m (v1 − v0) − h (T − P), increasing in v1.
+                let residual = |v1: f64| {
+                    let x1 = x0 + h_s * v1;
+                    let t = tension_at(v1);
                     let (p, p_x, p_v, _) = tensioner.pull(x1, v1);
                     let taut = t > 0.0;
                     let dt_dv = if taut { -(k * h_s + c) } else { 0.0 };
@@ -524,15 +530,7 @@ impl Rig {
                     (g, dg)
                 };
                 let v1 = solve_increasing(residual, v0)?;
-                let x1 = x0 + h_s * v1;
-                let (t, _) = rope_tension_n(
-                    ea_n,
-                    c,
-                    l0,
-                    route_m - x1 + robot_length_m,
-                    robot_length_rate_mps - v1,
-                );
-                (v1, t)
+                (v1, tension_at(v1))
             }
             None => {
                 // Inextensible rope: free motion unless it would need x < x_geo.
