@@ -9,6 +9,8 @@ pub const MIN_DT_S: f64 = 1e-4;
 /// Largest physics step accepted, s: beyond it contact and the PD loop lose
 /// stability for a robot of Magnecko's size.
 pub const MAX_DT_S: f64 = 0.01;
+/// Most solver substeps or stabilisation passes accepted per step.
+pub const MAX_SOLVER_PASSES: usize = 16;
 /// Longest run accepted, s.
 pub const MAX_DURATION_S: f64 = 600.0;
 
@@ -41,6 +43,13 @@ pub struct SimParams {
     pub seed: u64,
     /// Joint model. Default `impulse`.
     pub articulation: Articulation,
+    /// rapier substeps per physics step (its `num_solver_iterations`: each is one
+    /// TGS-soft substep of `dt_s / n`). Default 4 (rapier's default); 1..=16.
+    pub solver_substeps: usize,
+    /// Extra unbiased (stabilisation) passes per substep, in which rapier solves
+    /// contact friction. Default 2; 0..=16 (docs/robot-models.md: 1 lets a
+    /// multibody's stance creep).
+    pub stabilization_iterations: usize,
 }
 
 impl Default for SimParams {
@@ -50,6 +59,8 @@ impl Default for SimParams {
             duration_s: 15.0,
             seed: 0,
             articulation: Articulation::Impulse,
+            solver_substeps: 4,
+            stabilization_iterations: 2,
         }
     }
 }
@@ -63,6 +74,15 @@ impl SimParams {
     pub(crate) fn check(&self, c: &mut Checker) {
         c.closed("sim.dt_s", self.dt_s, MIN_DT_S, MAX_DT_S, "s");
         c.open_closed("sim.duration_s", self.duration_s, 0.0, MAX_DURATION_S, "s");
+        let max = MAX_SOLVER_PASSES as u64;
+        c.closed_int("sim.solver_substeps", self.solver_substeps as u64, 1, max, "");
+        c.closed_int(
+            "sim.stabilization_iterations",
+            self.stabilization_iterations as u64,
+            0,
+            max,
+            "",
+        );
     }
 }
 

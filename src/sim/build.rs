@@ -264,6 +264,8 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
             Articulation::Impulse => ArticulationKind::ImpulseJoints,
         },
         dt_s: scenario.sim.dt_s,
+        solver_iterations: scenario.sim.solver_substeps,
+        stabilization_iterations: scenario.sim.stabilization_iterations,
         gravity_mps2: [0.0, 0.0, -world_gravity_mps2],
         actuator,
         ..WorldParams::default()
