@@ -8,6 +8,7 @@
 //! Everything else is an *estimate*, marked as such.
 
 use crate::actuator::{ActuatorModel, ActuatorParams};
+use crate::articulation::{RobotWorld, WorldError, WorldParams};
 use crate::model::{
     CollisionShape, Frame, Geometry, Joint, JointKind, JointLimits, Link, RobotModel,
 };
@@ -287,6 +288,31 @@ pub fn actuator_params() -> ActuatorParams {
         viscous_friction_nms_per_rad: VISCOUS_FRICTION_NMS_PER_RAD,
         ..ActuatorParams::default()
     }
+}
+
+/// Height of the feet above the floor when a standing world is built (m): 2 mm, so
+/// that no foot starts inside the floor and the robot settles onto its feet within
+/// the first control steps (*assumption*).
+pub const STANDING_CLEARANCE_M: f64 = 0.002;
+
+/// World parameters for the built-in robot in uniform gravity `g_mps2` along −z
+/// (m/s²) with [`actuator_params`]; every other field is [`WorldParams::default`].
+pub fn world_params(g_mps2: f64) -> WorldParams {
+    WorldParams {
+        gravity_mps2: [0.0, 0.0, -g_mps2],
+        actuator: actuator_params(),
+        ..WorldParams::default()
+    }
+}
+
+/// The built-in robot ready to stand in a world with `params` (e.g. from
+/// [`world_params`]): default joint positions, base level at the origin's x–y and
+/// [`STANDING_CLEARANCE_M`] above [`default_base_height_m`], at rest, the command
+/// holding the default joint positions.
+pub fn standing_world(params: WorldParams) -> Result<RobotWorld, WorldError> {
+    let m = model();
+    let start = Isometry3::translation(0.0, 0.0, default_base_height_m() + STANDING_CLEARANCE_M);
+    RobotWorld::new(&m, params, start, &m.default_q)
 }
 
 /// The Magnecko power-model parameters (η_recup = 0: paper).

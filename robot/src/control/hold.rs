@@ -59,17 +59,12 @@ impl HoldController {
                 allowed: "finite".into(),
             });
         }
-        let kp = params.kp_nm_per_rad.unwrap_or(actuator.kp_nm_per_rad);
-        let kd = params.kd_nms_per_rad.unwrap_or(actuator.kd_nms_per_rad);
-        for (name, v) in [("hold.kp_nm_per_rad", kp), ("hold.kd_nms_per_rad", kd)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ControlError::InvalidParameter {
-                    name: name.into(),
-                    value: v.to_string(),
-                    allowed: ">= 0".into(),
-                });
-            }
-        }
+        let (kp, kd) = super::resolve_gains(
+            "hold",
+            params.kp_nm_per_rad,
+            params.kd_nms_per_rad,
+            actuator,
+        )?;
         Ok(Self {
             q_hold_rad: q,
             kp_nm_per_rad: kp,
@@ -108,23 +103,16 @@ impl Controller for HoldController {
 mod tests {
     use super::*;
     use crate::control::runner::{ClosedLoop, LoopState, RunnerParams};
-    use crate::{RobotWorld, WorldParams, magnecko};
-    use nalgebra::Isometry3;
+    use crate::magnecko;
 
     fn stand(
         g: f64,
         hold: HoldParams,
         seconds: f64,
     ) -> (ClosedLoop, crate::control::runner::ControlRecord) {
-        let model = magnecko::model();
-        let params = WorldParams {
-            gravity_mps2: [0.0, 0.0, -g],
-            actuator: magnecko::actuator_params(),
-            ..WorldParams::default()
-        };
-        let start = Isometry3::translation(0.0, 0.0, magnecko::default_base_height_m() + 0.002);
-        let world = RobotWorld::new(&model, params, start, &model.default_q).unwrap();
-        let c = HoldController::new(&model, &hold, &params.actuator).unwrap();
+        let params = magnecko::world_params(g);
+        let world = magnecko::standing_world(params).unwrap();
+        let c = HoldController::new(world.model(), &hold, &params.actuator).unwrap();
         let mut lp = ClosedLoop::new(world, Box::new(c), RunnerParams::uniform_gravity(g)).unwrap();
         let mut last = lp.step().unwrap();
         while last.t_s < seconds {

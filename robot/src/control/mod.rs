@@ -254,3 +254,26 @@ pub(crate) fn check_len<T>(what: &str, values: &[T], expected: usize) -> Result<
         })
     }
 }
+
+/// A controller's PD gains (kp N m/rad, kd N m s/rad): its own `kp`, `kd` where
+/// given, else the world actuator's; both must be finite and ≥ 0 (the error names
+/// `{owner}.kp_nm_per_rad` or `{owner}.kd_nms_per_rad`).
+pub(crate) fn resolve_gains(
+    owner: &str,
+    kp_nm_per_rad: Option<f64>,
+    kd_nms_per_rad: Option<f64>,
+    actuator: &crate::actuator::ActuatorParams,
+) -> Result<(f64, f64), ControlError> {
+    let kp = kp_nm_per_rad.unwrap_or(actuator.kp_nm_per_rad);
+    let kd = kd_nms_per_rad.unwrap_or(actuator.kd_nms_per_rad);
+    for (name, v) in [("kp_nm_per_rad", kp), ("kd_nms_per_rad", kd)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(ControlError::InvalidParameter {
+                name: format!("{owner}.{name}"),
+                value: v.to_string(),
+                allowed: ">= 0".into(),
+            });
+        }
+    }
+    Ok((kp, kd))
+}

@@ -15,10 +15,11 @@
 //!    with g_leg the legs' gravity torques for the *compensation* gravity vector
 //!    ([`RunnerParams::compensation_gravity_mps2`]: the target gravity in the ideal
 //!    environment, Earth on the rig; paper, MDP), recomputed at every physics step
-//!    from the link poses. The world's actuator holds one pair of gains (kp_w, kd_w)
-//!    for all joints; where a controller asks for other gains the difference,
-//!    (kp_j − kp_w)(q*_j − q_j) − (kd_j − kd_w) q̇_j, is added as a feed-forward
-//!    torque evaluated on the state at the start of each physics step;
+//!    from the link poses. The controller's per-joint gains (kp_j, kd_j) travel with
+//!    the command ([`JointCommand::with_gains`]), so the actuator applies them itself:
+//!    the explicit actuator on the state at the start of the physics step, the
+//!    implicit one as a stiffer (or softer) joint motor solved on the end-of-step
+//!    state;
 //! 4. return a [`ControlRecord`] of the state at the end of the control period.
 //!
 //! A fall (base below a height or tilted past a limit) is reported as
@@ -383,20 +384,6 @@ impl ClosedLoop {
         F: FnMut(&mut RobotWorld, f64) -> Result<(), E>,
     {
         let targets = self.control().map_err(E::from)?;
-        let n = targets.len();
-        let act = self.world.params().actuator;
-        let (kp_w, kd_w) = (act.kp_nm_per_rad, act.kd_nms_per_rad);
-        let gain_delta: Vec<(f64, f64)> = (0..n)
-            .map(|k| {
-                (
-                    targets.kp_nm_per_rad[k] - kp_w,
-                    targets.kd_nms_per_rad[k] - kd_w,
-                )
-            })
-            .collect();
-        let needs_state = gain_delta
-            .iter()
-            .any(|(a, b)| a.abs() > 1e-9 || b.abs() > 1e-9);
         let g_comp = Vector3::from(self.params.compensation_gravity_mps2);
         let mut power_sum = PowerSample::default();
         for _ in 0..self.decimation {
@@ -404,23 +391,15 @@ impl ClosedLoop {
             pre_physics(&mut self.world, t_now)?;
             let mut tau_ff =
                 leg_gravity_torques(self.world.model(), &self.world.world_from_links(), &g_comp);
-            for (k, ff) in tau_ff.iter_mut().enumerate() {
-                *ff += targets.tau_ff_nm[k];
+            for (ff, target) in tau_ff.iter_mut().zip(&targets.tau_ff_nm) {
+                *ff += target;
             }
-            if needs_state {
-                let q = self.world.joint_positions();
-                let qd = self.world.joint_velocities();
-                for k in 0..n {
-                    let (dkp, dkd) = gain_delta[k];
-                    tau_ff[k] += dkp * (targets.q_target_rad[k] - q[k]) - dkd * qd[k];
-                }
-            }
+            let command = JointCommand::new(targets.q_target_rad.clone(), tau_ff).with_gains(
+                targets.kp_nm_per_rad.clone(),
+                targets.kd_nms_per_rad.clone(),
+            );
             self.world
-                .set_command(JointCommand {
-                    q_target_rad: targets.q_target_rad.clone(),
-                    tau_ff_nm: tau_ff,
-                    ..JointCommand::default()
-                })
+                .set_command(command)
                 .map_err(|e| E::from(e.into()))?;
             self.world.step().map_err(|e| E::from(e.into()))?;
             let s = power_sample(
@@ -564,17 +543,58 @@ mod tests {
     use crate::control::hold::{HoldController, HoldParams};
     use crate::{WorldParams, magnecko};
 
-    fn lp(g: f64, hold: HoldParams) -> ClosedLoop {
-        let model = magnecko::model();
-        let params = WorldParams {
-            gravity_mps2: [0.0, 0.0, -g],
-            actuator: magnecko::actuator_params(),
-            ..WorldParams::default()
-        };
-        let start = Isometry3::translation(0.0, 0.0, magnecko::default_base_height_m() + 0.002);
-        let world = RobotWorld::new(&model, params, start, &model.default_q).unwrap();
-        let c = HoldController::new(&model, &hold, &params.actuator).unwrap();
+    fn lp_with(params: WorldParams, hold: HoldParams) -> ClosedLoop {
+        let world = magnecko::standing_world(params).unwrap();
+        let c = HoldController::new(world.model(), &hold, &params.actuator).unwrap();
+        let g = -params.gravity_mps2[2];
         ClosedLoop::new(world, Box::new(c), RunnerParams::uniform_gravity(g)).unwrap()
+    }
+
+    fn lp(g: f64, hold: HoldParams) -> ClosedLoop {
+        lp_with(magnecko::world_params(g), hold)
+    }
+
+    /// Largest |q − q_default| after `seconds` (rad).
+    fn sag_after(l: &mut ClosedLoop, seconds: f64) -> f64 {
+        let mut last = l.step().unwrap();
+        while last.t_s < seconds {
+            last = l.step().unwrap();
+        }
+        assert_eq!(last.state, LoopState::Up);
+        last.q_rad
+            .iter()
+            .zip(&magnecko::model().default_q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn controller_gains_reach_the_implicit_actuator() {
+        // the implicit actuator solves kp_j, kd_j in the joint motor: a controller's
+        // stiffer gains (kp 4×) must make the stance sag less (≈ 1/kp), not only
+        // shift a feed-forward torque
+        let params = WorldParams {
+            actuator: crate::actuator::ActuatorParams {
+                model: crate::actuator::ActuatorModel::Implicit,
+                ..magnecko::actuator_params()
+            },
+            ..magnecko::world_params(9.81)
+        };
+        let stiff = HoldParams {
+            kp_nm_per_rad: Some(100.0),
+            kd_nms_per_rad: Some(2.0),
+            ..HoldParams::default()
+        };
+        let mut l = lp_with(params, stiff);
+        let sag_stiff = sag_after(&mut l, 1.0);
+        let n = l.world().model().num_actuated();
+        assert_eq!(l.world().command().kp_nm_per_rad, vec![100.0; n]);
+        assert_eq!(l.world().command().kd_nms_per_rad, vec![2.0; n]);
+        let sag = sag_after(&mut lp_with(params, HoldParams::default()), 1.0);
+        assert!(
+            sag_stiff < 0.5 * sag,
+            "implicit: kp=100 sag {sag_stiff} vs kp=25 sag {sag}"
+        );
     }
 
     #[test]

@@ -345,8 +345,12 @@ impl WalkController {
             .map(|(l, p)| l.foot_radius_m - p.z)
             .sum::<f64>()
             / 4.0;
-        let kp = params.kp_nm_per_rad.unwrap_or(actuator.kp_nm_per_rad);
-        let kd = params.kd_nms_per_rad.unwrap_or(actuator.kd_nms_per_rad);
+        let (kp, kd) = super::resolve_gains(
+            "walk",
+            params.kp_nm_per_rad,
+            params.kd_nms_per_rad,
+            actuator,
+        )?;
         let merged = model.merged();
         let poses = merged
             .link_poses(q0)
