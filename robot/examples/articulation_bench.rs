@@ -3,34 +3,17 @@
 //! (command refreshed at 50 Hz), at several physics steps.
 //! Run: `cargo run --release -p robot --example articulation_bench [dt_ms ...]`.
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::Vector3;
 use robot::actuator::{ActuatorModel, JointCommand};
 use robot::gravity_comp::leg_gravity_torques;
+use robot::statics::static_joint_torques;
 use robot::{ArticulationKind, RobotWorld, WorldParams, magnecko};
 use std::time::Instant;
 
 /// Largest |τ + τ_f − τ_ref| / max |τ_ref|, τ_ref the static inverse dynamics from
-/// the measured foot forces (as in tests/standing_torques.rs).
+/// the measured foot forces ([`static_joint_torques`], as in tests/standing_torques.rs).
 fn torque_error(w: &RobotWorld, g: &Vector3<f64>) -> f64 {
-    let m = w.model();
-    let poses = w.world_from_links();
-    let contacts = w.foot_contacts();
-    let mut reference = Vec::new();
-    for j in m.actuated_joints() {
-        let f = poses[j.parent] * j.parent_from_joint;
-        let a = f.rotation * j.axis.into_inner();
-        let p = f.translation.vector;
-        let below = m.subtree(j.child);
-        let mut moment = Vector3::zeros();
-        for &l in &below {
-            let c = (poses[l] * Point3::from(m.links[l].com_in_link_m)).coords;
-            moment += (c - p).cross(&(m.links[l].mass_kg * g));
-        }
-        for c in contacts.iter().filter(|c| below.contains(&c.link)) {
-            moment += (Vector3::from(c.point_world_m) - p).cross(&Vector3::from(c.force_world_n));
-        }
-        reference.push(-a.dot(&moment));
-    }
+    let reference = static_joint_torques(w.model(), &w.world_from_links(), g, &w.foot_contacts());
     let scale = reference.iter().fold(0.0_f64, |a, t| a.max(t.abs()));
     let (tau, fr) = (w.joint_torques(), w.joint_friction_torques());
     (0..tau.len())
@@ -48,7 +31,6 @@ fn main() {
     } else {
         dts_ms
     };
-    let model = magnecko::model();
     let g = Vector3::new(0.0, 0.0, -9.81);
     println!(
         "| kind | actuator | dt (ms) | steps/s | x real time | stands | torque error | max abs qdot (rad/s) |"
@@ -60,14 +42,10 @@ fn main() {
                 let mut params = WorldParams {
                     articulation: kind,
                     dt_s: dt_ms * 1e-3,
-                    ..WorldParams::default()
+                    ..magnecko::world_params(-g.z)
                 };
-                params.actuator = magnecko::actuator_params();
                 params.actuator.model = act;
-                let start =
-                    Isometry3::translation(0.0, 0.0, magnecko::default_base_height_m() + 0.002);
-                let mut w =
-                    RobotWorld::new(&model, params, start, &model.default_q).expect("world");
+                let mut w = magnecko::standing_world(params).expect("world");
                 let decimation = ((0.02 / params.dt_s).round() as usize).max(1);
                 // 4 s simulated: 2 s to settle, 2 s timed
                 let steps = (4.0 / params.dt_s).round() as usize;

@@ -11,25 +11,19 @@
 //! robot steps in place, so the instantaneous yaw rate oscillates with the trot;
 //! the mean yaw rate over the segment (heading change / time) is checked too.
 
-use nalgebra::Isometry3;
 use robot::control::pose::{PoseController, paper_protocol_command};
 use robot::control::runner::{ClosedLoop, LoopState, RunnerParams};
 use robot::control::walk::WalkParams;
-use robot::{RobotWorld, WorldParams, magnecko};
+use robot::magnecko;
 
 /// Per segment: (mean |e_h| m, mean |e_pitch| rad, mean |e_yaw_rate| rad/s, steps).
 type Segments = [(f64, f64, f64, f64); 3];
 
 fn protocol(g: f64) -> (Segments, f64) {
-    let model = magnecko::model();
-    let params = WorldParams {
-        gravity_mps2: [0.0, 0.0, -g],
-        actuator: magnecko::actuator_params(),
-        ..WorldParams::default()
-    };
-    let start = Isometry3::translation(0.0, 0.0, magnecko::default_base_height_m() + 0.002);
-    let world = RobotWorld::new(&model, params, start, &model.default_q).expect("world");
-    let c = PoseController::new(&model, WalkParams::default(), &params.actuator).expect("pose");
+    let params = magnecko::world_params(g);
+    let world = magnecko::standing_world(params).expect("world");
+    let c =
+        PoseController::new(world.model(), WalkParams::default(), &params.actuator).expect("pose");
     let mut lp =
         ClosedLoop::new(world, Box::new(c), RunnerParams::uniform_gravity(g)).expect("loop");
     let mut yaw_sum = 0.0;

@@ -7,22 +7,19 @@
 //! and the stance settles (regression: multibody stance crept with rapier's single
 //! stabilization pass, impulse-joint implicit torque readout was 7 % off).
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::Vector3;
 use robot::actuator::{ActuatorModel, JointCommand};
 use robot::gravity_comp::leg_gravity_torques;
-use robot::{ArticulationKind, RobotWorld, WorldParams, magnecko};
+use robot::statics::static_joint_torques;
+use robot::{ArticulationKind, WorldParams, magnecko};
 
 fn check(kind: ArticulationKind, actuator: ActuatorModel, g: f64) {
-    let model = magnecko::model();
     let mut params = WorldParams {
         articulation: kind,
-        gravity_mps2: [0.0, 0.0, -g],
-        ..WorldParams::default()
+        ..magnecko::world_params(g)
     };
-    params.actuator = magnecko::actuator_params();
     params.actuator.model = actuator;
-    let start = Isometry3::translation(0.0, 0.0, magnecko::default_base_height_m() + 0.002);
-    let mut w = RobotWorld::new(&model, params, start, &model.default_q).unwrap();
+    let mut w = magnecko::standing_world(params).unwrap();
     let gravity = Vector3::new(0.0, 0.0, -g);
     for _ in 0..1500 {
         let tau_ff = leg_gravity_torques(w.model(), &w.world_from_links(), &gravity);
@@ -49,23 +46,8 @@ fn check(kind: ArticulationKind, actuator: ActuatorModel, g: f64) {
         total.xy().norm() < 0.01 * weight,
         "net horizontal contact force {total:?}"
     );
-    // independent static inverse dynamics
-    let mut reference = Vec::new();
-    for j in m.actuated_joints() {
-        let f = poses[j.parent] * j.parent_from_joint;
-        let a = f.rotation * j.axis.into_inner();
-        let p = f.translation.vector;
-        let below = m.subtree(j.child);
-        let mut moment = Vector3::zeros();
-        for &l in &below {
-            let c = (poses[l] * Point3::from(m.links[l].com_in_link_m)).coords;
-            moment += (c - p).cross(&(m.links[l].mass_kg * gravity));
-        }
-        for c in contacts.iter().filter(|c| below.contains(&c.link)) {
-            moment += (Vector3::from(c.point_world_m) - p).cross(&Vector3::from(c.force_world_n));
-        }
-        reference.push(-a.dot(&moment));
-    }
+    // static inverse dynamics, independent of the engine and of the actuator
+    let reference = static_joint_torques(&m, &poses, &gravity, &contacts);
     let tau = w.joint_torques();
     let scale = reference.iter().fold(0.0_f64, |a, t| a.max(t.abs()));
     // sanity: the legs carry the weight (largest torque ≈ 2 % of the weight in N, times 1 m)

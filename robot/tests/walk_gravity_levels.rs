@@ -10,11 +10,10 @@
 //! std = √(mean_k |e_k − ē|²). The command is 0.4 m/s from t = 0; the controller
 //! rate-limits it (0.27 s); the first 2 s are settling, the next 15 s are evaluated.
 
-use nalgebra::Isometry3;
 use robot::control::VelocityPoseCommand;
 use robot::control::runner::{ClosedLoop, LoopState, RunnerParams};
 use robot::control::walk::{WalkController, WalkParams};
-use robot::{RobotWorld, WorldParams, magnecko};
+use robot::magnecko;
 
 const SETTLE_S: f64 = 2.0;
 const EVAL_S: f64 = 15.0;
@@ -28,15 +27,10 @@ struct Result {
 }
 
 fn walk(g: f64) -> Result {
-    let model = magnecko::model();
-    let params = WorldParams {
-        gravity_mps2: [0.0, 0.0, -g],
-        actuator: magnecko::actuator_params(),
-        ..WorldParams::default()
-    };
-    let start = Isometry3::translation(0.0, 0.0, magnecko::default_base_height_m() + 0.002);
-    let world = RobotWorld::new(&model, params, start, &model.default_q).expect("world");
-    let c = WalkController::new(&model, WalkParams::default(), &params.actuator).expect("walk");
+    let params = magnecko::world_params(g);
+    let world = magnecko::standing_world(params).expect("world");
+    let c =
+        WalkController::new(world.model(), WalkParams::default(), &params.actuator).expect("walk");
     let mut lp =
         ClosedLoop::new(world, Box::new(c), RunnerParams::uniform_gravity(g)).expect("loop");
     lp.set_command(VelocityPoseCommand {
