@@ -6,9 +6,12 @@
 //! backend on first use: no system font lookup, so plots work on bare CI
 //! machines.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use thiserror::Error;
@@ -115,6 +118,58 @@ fn draw_err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
     }
 }
 
+/// The chart every kind draws on: f64 axes on a PNG.
+type Chart<'a, 'p> =
+    ChartContext<'a, BitMapBackend<'p>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Fill `root` white and set up the chart of every kind on it: title, margins,
+/// axis label areas, axes over `x` and `y`.
+fn new_chart<'a, 'p>(
+    root: &'a DrawingArea<BitMapBackend<'p>, Shift>,
+    title: &str,
+    x: Range<f64>,
+    y: Range<f64>,
+) -> Result<Chart<'a, 'p>, String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    ChartBuilder::on(root)
+        .caption(title, (FONT, 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x, y)
+        .map_err(|e| e.to_string())
+}
+
+/// Draw the grid, tick labels and axis titles; `x_ticks` replaces the numeric x
+/// tick labels with (count, formatter) where given.
+fn draw_mesh(
+    chart: &mut Chart<'_, '_>,
+    x_label: &str,
+    y_label: &str,
+    x_ticks: Option<(usize, &dyn Fn(&f64) -> String)>,
+) -> Result<(), String> {
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17));
+    if let Some((count, formatter)) = x_ticks {
+        mesh.x_labels(count).x_label_formatter(formatter);
+    }
+    mesh.draw().map_err(|e| e.to_string())
+}
+
+/// Draw the legend (each series' label and marker) on the chart.
+fn draw_legend<'a, 'p: 'a>(chart: &mut Chart<'a, 'p>) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// Draw `series` against a numeric x axis into the PNG `path`.
 pub fn xy_chart(
     path: &Path,
@@ -135,22 +190,8 @@ pub fn xy_chart(
     let (y0, y1) = bounds(all().filter(|p| p.0.is_finite()).map(|p| p.1)).ok_or_else(no_data)?;
 
     let root = BitMapBackend::new(path, CHART_SIZE_PX).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, 24))
-        .margin(16)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    let mut chart = new_chart(&root, title, x0..x1, y0..y1).map_err(&err)?;
+    draw_mesh(&mut chart, x_label, y_label, None).map_err(&err)?;
     for (i, s) in series.iter().enumerate() {
         let c = color(i);
         let points: Vec<(f64, f64)> = s
@@ -178,13 +219,7 @@ pub fn xy_chart(
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
     }
     if series.len() > 1 || series.iter().any(|s| !s.label.is_empty()) {
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        draw_legend(&mut chart).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))
 }
@@ -211,32 +246,16 @@ pub fn category_chart(
         })?;
     let n = categories.len().max(1);
     let root = BitMapBackend::new(path, CHART_SIZE_PX).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, 24))
-        .margin(16)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), y0..y1)
-        .map_err(|e| err(e.to_string()))?;
-    let names = categories.to_vec();
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_labels(n)
-        .x_label_formatter(&|x: &f64| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 {
-                names.get(i as usize).cloned().unwrap_or_default()
-            } else {
-                String::new()
-            }
-        })
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    let mut chart = new_chart(&root, title, -0.5..(n as f64 - 0.5), y0..y1).map_err(&err)?;
+    let category_name = |x: &f64| {
+        let i = x.round();
+        if (x - i).abs() < 1e-6 && i >= 0.0 {
+            categories.get(i as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    draw_mesh(&mut chart, x_label, y_label, Some((n, &category_name))).map_err(&err)?;
     let groups = series.len().max(1) as f64;
     for (i, s) in series.iter().enumerate() {
         let c = color(i);
@@ -261,13 +280,7 @@ pub fn category_chart(
             .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
     }
     if series.len() > 1 {
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        draw_legend(&mut chart).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))
 }
@@ -283,13 +296,27 @@ pub fn histogram_counts(values: &[f64], bins: usize) -> Option<(f64, f64, Vec<us
     } else {
         (lo - 0.5, hi + 0.5)
     };
-    let width = (hi - lo) / bins as f64;
+    Some((
+        lo,
+        hi,
+        bin_counts(finite, lo, (hi - lo) / bins as f64, bins),
+    ))
+}
+
+/// Counts of the finite `values` in `bins` (≥ 1) bins of `width` from `lo`; values
+/// past the last bin count in it, values below `lo` in the first.
+fn bin_counts(
+    values: impl IntoIterator<Item = f64>,
+    lo: f64,
+    width: f64,
+    bins: usize,
+) -> Vec<usize> {
     let mut counts = vec![0usize; bins];
-    for v in finite {
+    for v in values.into_iter().filter(|v| v.is_finite()) {
         let k = (((v - lo) / width) as usize).min(bins - 1);
         counts[k] += 1;
     }
-    Some((lo, hi, counts))
+    counts
 }
 
 /// Draw a histogram of each named set of values (outlined, overlaid) into
@@ -314,35 +341,12 @@ pub fn histogram_chart(
     let width = (hi - lo) / bins.max(1) as f64;
     let counted: Vec<Vec<usize>> = sets
         .iter()
-        .map(|s| {
-            let mut counts = vec![0usize; bins.max(1)];
-            for (_, v) in &s.points {
-                if v.is_finite() {
-                    let k = (((v - lo) / width) as usize).min(counts.len() - 1);
-                    counts[k] += 1;
-                }
-            }
-            counts
-        })
+        .map(|s| bin_counts(s.points.iter().map(|p| p.1), lo, width, bins.max(1)))
         .collect();
     let top = counted.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
     let root = BitMapBackend::new(path, CHART_SIZE_PX).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, 24))
-        .margin(16)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(lo..hi, 0.0..top * 1.08)
-        .map_err(|e| err(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc("count")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 17))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    let mut chart = new_chart(&root, title, lo..hi, 0.0..top * 1.08).map_err(&err)?;
+    draw_mesh(&mut chart, x_label, "count", None).map_err(&err)?;
     for (i, (s, counts)) in sets.iter().zip(&counted).enumerate() {
         let c = color(i);
         chart
@@ -355,13 +359,7 @@ pub fn histogram_chart(
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], c.filled()));
     }
     if sets.len() > 1 {
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        draw_legend(&mut chart).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))
 }
