@@ -360,24 +360,14 @@ impl Study {
     }
 }
 
-/// Expand one axis into TOML value texts.
+/// Expand one axis into TOML value texts: its one source of values (`values`,
+/// `range` or `random`) is found and expanded in a single match.
 fn expand_axis(spec: &AxisSpec) -> Result<Vec<String>, String> {
-    let given = [
-        spec.values.is_some(),
-        spec.range.is_some(),
-        spec.random.is_some(),
-    ];
-    if given.iter().filter(|g| **g).count() != 1 {
-        return Err("give exactly one of `values`, `range` and `random`".to_owned());
-    }
-    let values: Vec<String> = if let Some(values) = &spec.values {
-        values.iter().map(value_text).collect::<Result<_, _>>()?
-    } else if let Some(range) = &spec.range {
-        expand_range(range)?.into_iter().map(float_text).collect()
-    } else if let Some(random) = &spec.random {
-        expand_random(random)?.into_iter().map(float_text).collect()
-    } else {
-        Vec::new()
+    let values: Vec<String> = match (&spec.values, &spec.range, &spec.random) {
+        (Some(values), None, None) => values.iter().map(value_text).collect::<Result<_, _>>()?,
+        (None, Some(range), None) => expand_range(range)?.into_iter().map(float_text).collect(),
+        (None, None, Some(random)) => expand_random(random)?.into_iter().map(float_text).collect(),
+        _ => return Err("give exactly one of `values`, `range` and `random`".to_owned()),
     };
     if values.is_empty() {
         return Err("the axis has no values".to_owned());
