@@ -140,13 +140,16 @@ fn new_chart<'a, 'p>(
         .map_err(|e| e.to_string())
 }
 
+/// Custom x tick labels: how many, and the text of the tick at x.
+type TickLabels<'f> = (usize, &'f dyn Fn(&f64) -> String);
+
 /// Draw the grid, tick labels and axis titles; `x_ticks` replaces the numeric x
-/// tick labels with (count, formatter) where given.
+/// tick labels where given.
 fn draw_mesh(
     chart: &mut Chart<'_, '_>,
     x_label: &str,
     y_label: &str,
-    x_ticks: Option<(usize, &dyn Fn(&f64) -> String)>,
+    x_ticks: Option<TickLabels<'_>>,
 ) -> Result<(), String> {
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(x_label)
