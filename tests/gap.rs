@@ -81,6 +81,7 @@ fn gap_writes_json_markdown_plots_and_one_recording() {
         "guide_friction",
         "rope_elasticity",
         "gantry_lag",
+        "operator_noise",
         "parasitic_mass",
         "legs_feel_earth_gravity",
         "all_off",

@@ -8,7 +8,8 @@
 //! F r / √(r² + h²) and moves the robot's centre of mass by Newton's second
 //! law; a robot standing at rest on the rig feels g_E − F/m; each imperfection
 //! switched off alone moves the result the way physics predicts; the same
-//! scenario and seed give identical results.
+//! scenario and seed give identical results, another seed another operator
+//! push (and, with the push noise off, the same results again).
 
 use nalgebra::{Point3, Vector3};
 use offload_twin::scenario::Scenario;
@@ -62,9 +63,12 @@ fn tail(series: &[StepRecord], from_s: f64) -> impl Iterator<Item = &StepRecord>
 
 #[test]
 fn hanging_robot_stays_still_and_tension_matches_spring() {
+    // The operator holds the gantry steady: the push noise would swing the
+    // hanging robot like a pendulum.
+    let steady = "rig.switches.operator_noise=false";
     for dt in ["sim.dt_s=0.002", "sim.dt_s=0.01"] {
-        let w = weight_n(&[dt]);
-        let scenario = hanging(w, &[dt]);
+        let w = weight_n(&[dt, steady]);
+        let scenario = hanging(w, &[dt, steady]);
         let result = run(&scenario, 2.0);
         let s = &result.series;
         assert!(
@@ -130,7 +134,12 @@ fn with_offset_gantry(scenario: &Scenario, offset_m: f64) -> CoupledSim {
     let link = sim.rig_mut().expect("rig");
     let p = (poses[link.attachment_link] * Point3::from(link.attachment_in_link_m)).coords;
     let params = link.rig.params().clone();
-    link.rig = Rig::new(params, p - Vector3::new(offset_m, 0.0, 0.0)).expect("rig");
+    link.rig = Rig::new(
+        params,
+        p - Vector3::new(offset_m, 0.0, 0.0),
+        scenario.sim.seed,
+    )
+    .expect("rig");
     sim
 }
 
@@ -337,6 +346,29 @@ fn same_scenario_and_seed_give_identical_results() {
     let b = run(&scenario, 0.6);
     assert_eq!(a.summary.without_timing(), b.summary.without_timing());
     assert_eq!(a.series, b.series);
+
+    // `sim.seed` reaches the rig: the operator pushing the gantry of the rig
+    // walk pushes otherwise with another seed, so the rope figures of
+    // `summary.json` differ, and only through the push noise.
+    let seeded = |extra: &[&str]| run(&rig_scenario(extra), 0.6);
+    let other = seeded(&["sim.seed=1"]);
+    assert_eq!(other.summary.seed, 1);
+    let figures = |r: &RunResult| {
+        [
+            r.summary.max_radial_offset_m,
+            r.summary.max_radial_error_n,
+            r.summary.max_vertical_error_n,
+        ]
+    };
+    let (fa, fo) = (figures(&a), figures(&other));
+    for (i, (x, y)) in fa.iter().zip(&fo).enumerate() {
+        assert!(x.is_finite() && y.is_finite());
+        assert_ne!(x, y, "rope figure {i} is the same for seeds 0 and 1");
+    }
+    let quiet = seeded(&["rig.switches.operator_noise=false", "sim.seed=0"]);
+    let quiet_other = seeded(&["rig.switches.operator_noise=false", "sim.seed=1"]);
+    assert_eq!(quiet.series, quiet_other.series);
+    assert_eq!(figures(&quiet), figures(&quiet_other));
 }
 
 /// The summary's pose errors are the tracking errors of the commanded height

@@ -5,8 +5,16 @@
 //! resistance with true stiction (`passive`), a person pushing it
 //! (`operator`), or a motor drive that tracks the rope angle as NASA's ARGOS
 //! does (`motorized`). Travel limits are walls; reaching one is reported.
+//!
+//! A person does not push smoothly: in `operator` mode an Ornstein–Uhlenbeck
+//! velocity perturbation ([`ou_step`]) is added to the commanded velocity on
+//! each axis, drawn from the run's seed ([`GantryState::at_rest`]), so the
+//! same seed gives the same push and another seed another one.
 
 use crate::error::{RigError, check_positive, check_range};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 /// What moves the gantry.
@@ -43,6 +51,16 @@ pub struct OperatorParams {
     /// Largest acceleration the person gives the gantry, m/s². Default 2.0
     /// (*estimate*). Range (0, 50].
     pub accel_max_mps2: f64,
+    /// Stationary standard deviation of the push noise, per axis, m/s: an
+    /// Ornstein–Uhlenbeck perturbation of the commanded velocity. Default
+    /// 0.05 m/s (*estimate*, not published: a few percent of a 0.4 m/s walk,
+    /// the unsteadiness of a person walking a cart). Range 0 to 1 (0: no
+    /// noise). Switch: `switches.operator_noise`.
+    pub noise_std_mps: f64,
+    /// Correlation time θ of the push noise, s: its autocorrelation at lag τ
+    /// is `e^(−τ/θ)`. Default 0.5 s (*estimate*, not published: about one
+    /// stride of a person). Range (0, 10].
+    pub noise_correlation_s: f64,
 }
 
 impl Default for OperatorParams {
@@ -53,6 +71,8 @@ impl Default for OperatorParams {
             velocity_gain: 0.8,
             speed_max_mps: 1.5,
             accel_max_mps2: 2.0,
+            noise_std_mps: 0.05,
+            noise_correlation_s: 0.5,
         }
     }
 }
@@ -168,6 +188,12 @@ impl GantryParams {
         check_range("gantry.operator.velocity_gain", op.velocity_gain, 0.0, 2.0)?;
         check_positive("gantry.operator.speed_max_mps", op.speed_max_mps, 10.0)?;
         check_positive("gantry.operator.accel_max_mps2", op.accel_max_mps2, 50.0)?;
+        check_range("gantry.operator.noise_std_mps", op.noise_std_mps, 0.0, 1.0)?;
+        check_positive(
+            "gantry.operator.noise_correlation_s",
+            op.noise_correlation_s,
+            10.0,
+        )?;
         let mo = &self.motorized;
         check_positive("gantry.motorized.bandwidth_hz", mo.bandwidth_hz, 50.0)?;
         check_range(
@@ -207,6 +233,11 @@ struct Observation {
     robot_vel_mps: Vector2<f64>,
 }
 
+/// Stream of the run's seeded generator that the operator's push noise draws
+/// from (ChaCha8 stream id), so that other random sources seeded from the same
+/// `sim.seed` draw independent numbers.
+pub const OPERATOR_NOISE_STREAM: u64 = 1;
+
 /// State of the gantry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GantryState {
@@ -220,21 +251,63 @@ pub struct GantryState {
     pub time_s: f64,
     /// Limits engaged at the end of the last step (x min, x max, y min, y max).
     pub at_limit: [bool; 4],
+    /// The operator's push-noise velocity added to the commanded velocity,
+    /// m/s, world x-y (0 at the start: the person starts standing still).
+    pub operator_noise_mps: Vector2<f64>,
     history: VecDeque<Observation>,
+    /// Generator of the push noise: ChaCha8 seeded with `seed_from_u64(seed)`,
+    /// stream [`OPERATOR_NOISE_STREAM`].
+    rng: ChaCha8Rng,
 }
 
 impl GantryState {
-    /// A gantry at rest at `position_m`.
-    pub fn at_rest(position_m: Vector2<f64>) -> Self {
+    /// A gantry at rest at `position_m`, its random draws seeded by `seed`
+    /// (the scenario's `sim.seed`): the same seed gives bit-identical runs.
+    pub fn at_rest(position_m: Vector2<f64>, seed: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(OPERATOR_NOISE_STREAM);
         Self {
             position_m,
             velocity_mps: Vector2::zeros(),
             start_m: position_m,
             time_s: 0.0,
             at_limit: [false; 4],
+            operator_noise_mps: Vector2::zeros(),
             history: VecDeque::new(),
+            rng,
         }
     }
+
+    /// Advance the push noise by `dt_s` with [`ou_step`] on each axis and
+    /// return it, m/s. With `noise_std_mps = 0` it draws nothing and stays 0.
+    fn advance_operator_noise(&mut self, op: &OperatorParams, dt_s: f64) -> Vector2<f64> {
+        if op.noise_std_mps > 0.0 {
+            for axis in 0..2 {
+                let n: f64 = self.rng.sample(StandardNormal);
+                self.operator_noise_mps[axis] = ou_step(
+                    self.operator_noise_mps[axis],
+                    dt_s,
+                    op.noise_correlation_s,
+                    op.noise_std_mps,
+                    n,
+                );
+            }
+        }
+        self.operator_noise_mps
+    }
+}
+
+/// One exact step of an Ornstein–Uhlenbeck process `dx = −x/θ dt + σ √(2/θ) dW`
+/// of stationary standard deviation `σ` and correlation time `θ`:
+///
+/// `x ← x e^(−dt/θ) + σ √(1 − e^(−2 dt/θ)) n`, `n ~ N(0, 1)`.
+///
+/// Exact for any `dt` (Gillespie 1996, Phys. Rev. E 54, 2084), so the
+/// stationary standard deviation `σ` and the autocorrelation `e^(−τ/θ)` do
+/// not depend on the step.
+pub fn ou_step(x: f64, dt_s: f64, correlation_s: f64, std: f64, n: f64) -> f64 {
+    let decay = (-dt_s / correlation_s).exp();
+    x * decay + std * (1.0 - decay * decay).sqrt() * n
 }
 
 /// Acceleration of a passive cart under a horizontal force with rolling
@@ -358,8 +431,11 @@ pub fn step_gantry(
         }
         FollowMode::Operator => {
             let op = &params.operator;
+            let noise_mps = state.advance_operator_noise(op, dt_s);
             let desired = limit_speed(
-                seen.offset_m * op.position_gain_per_s + seen.robot_vel_mps * op.velocity_gain,
+                seen.offset_m * op.position_gain_per_s
+                    + seen.robot_vel_mps * op.velocity_gain
+                    + noise_mps,
                 op.speed_max_mps,
             );
             let a = limited_acceleration(&state.velocity_mps, &desired, dt_s, op.accel_max_mps2);
@@ -416,7 +492,7 @@ mod tests {
 
     fn run_passive(force_n: f64, seconds: f64) -> GantryState {
         let params = GantryParams::default();
-        let mut state = GantryState::at_rest(Vector2::zeros());
+        let mut state = GantryState::at_rest(Vector2::zeros(), 0);
         let dt_s = 1e-3;
         for _ in 0..(seconds / dt_s) as usize {
             step_gantry(
@@ -450,7 +526,7 @@ mod tests {
     #[test]
     fn passive_coasts_to_a_stop_without_reversing() {
         let params = GantryParams::default();
-        let mut state = GantryState::at_rest(Vector2::zeros());
+        let mut state = GantryState::at_rest(Vector2::zeros(), 0);
         state.velocity_mps = Vector2::new(0.2, 0.0);
         for _ in 0..5000 {
             step_gantry(
@@ -474,7 +550,7 @@ mod tests {
             mode: FollowMode::Motorized,
             ..GantryParams::default()
         };
-        let mut state = GantryState::at_rest(Vector2::zeros());
+        let mut state = GantryState::at_rest(Vector2::zeros(), 0);
         let mut events = Vec::new();
         for _ in 0..3000 {
             events.extend(step_gantry(
@@ -492,11 +568,13 @@ mod tests {
 
     #[test]
     fn operator_reacts_after_delay_and_respects_limits() {
-        let params = GantryParams {
+        // The noiseless operator: the push noise would move it before the delay.
+        let mut params = GantryParams {
             mode: FollowMode::Operator,
             ..GantryParams::default()
         };
-        let mut state = GantryState::at_rest(Vector2::zeros());
+        params.operator.noise_std_mps = 0.0;
+        let mut state = GantryState::at_rest(Vector2::zeros(), 0);
         let offset = Vector2::new(5.0, 0.0);
         for i in 0..2000 {
             step_gantry(
@@ -519,5 +597,142 @@ mod tests {
         }
         // Accelerates at 2 m/s² up to 1.5 m/s after the delay.
         assert!((state.velocity_mps.x - 1.5).abs() < 1e-9);
+    }
+
+    /// The operator's push noise, sampled every `dt_s` for `n` samples after
+    /// a burn-in of 20 correlation times (the noise starts at 0), with the
+    /// robot standing still under the gantry.
+    fn push_noise(dt_s: f64, n: usize, seed: u64) -> Vec<f64> {
+        let params = GantryParams {
+            mode: FollowMode::Operator,
+            ..GantryParams::default()
+        };
+        let burn_in = (20.0 * params.operator.noise_correlation_s / dt_s).ceil() as usize;
+        let mut state = GantryState::at_rest(Vector2::zeros(), seed);
+        let mut xs = Vec::with_capacity(n);
+        for i in 0..burn_in + n {
+            step_gantry(
+                &params,
+                &mut state,
+                dt_s,
+                &Vector2::zeros(),
+                &Vector2::zeros(),
+                &Vector2::zeros(),
+            );
+            if i >= burn_in {
+                xs.push(state.operator_noise_mps.x);
+            }
+        }
+        xs
+    }
+
+    /// The exact discretisation gives the closed forms of the continuous
+    /// process at any step: stationary std σ and autocorrelation e^(−τ/θ).
+    ///
+    /// Tolerances are 4 standard errors of the estimators for an AR(1)
+    /// sequence with φ = e^(−dt/θ) (Bartlett): Var(s²)/σ⁴ ≈ (2/N)(1 + φ²)/(1 − φ²)
+    /// (so Var(s/σ) ≈ Var(s²)/(4σ⁴)), and Var(ρ̂_k) ≈ (1/N)[(1 + φ²)(1 − φ^(2k))
+    /// /(1 − φ²) − 2k φ^(2k)]. With N = 2·10⁵ that is about 4.5 % on σ and 0.05
+    /// on ρ at dt = 10 ms. The Euler–Maruyama step would give σ/√(1 − dt/2θ),
+    /// 12 % too large at dt = 0.2 s, and fail.
+    #[test]
+    fn push_noise_matches_the_ou_closed_forms_at_any_step() {
+        let op = OperatorParams::default();
+        let (sigma, theta) = (op.noise_std_mps, op.noise_correlation_s);
+        let lag_s = 0.4;
+        let n = 200_000;
+        for dt_s in [0.01, 0.2] {
+            let xs = push_noise(dt_s, n, 7);
+            let nf = n as f64;
+            let mean = xs.iter().sum::<f64>() / nf;
+            let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / nf;
+            let phi = (-dt_s / theta).exp();
+            let (phi2, nu) = (phi * phi, (1.0 + phi * phi) / (1.0 - phi * phi));
+            let se_std = (2.0 / nf * nu).sqrt() / 2.0;
+            let rel = var.sqrt() / sigma - 1.0;
+            assert!(
+                rel.abs() < 4.0 * se_std,
+                "dt {dt_s} s: std {} m/s vs σ = {sigma} m/s ({rel:+.4}, se {se_std:.4})",
+                var.sqrt()
+            );
+            let k = (lag_s / dt_s).round() as usize;
+            assert!((k as f64 * dt_s - lag_s).abs() < 1e-9);
+            let cov = xs
+                .iter()
+                .zip(&xs[k..])
+                .map(|(a, b)| (a - mean) * (b - mean))
+                .sum::<f64>()
+                / (n - k) as f64;
+            let rho = cov / var;
+            let phi2k = phi2.powi(k as i32);
+            let se_rho = ((nu * (1.0 - phi2k) - 2.0 * k as f64 * phi2k) / nf).sqrt();
+            let expected = (-lag_s / theta).exp();
+            assert!(
+                (rho - expected).abs() < 4.0 * se_rho,
+                "dt {dt_s} s: ρ({lag_s} s) = {rho} vs e^(−τ/θ) = {expected} (se {se_rho:.4})"
+            );
+            // The mean is zero within 4 standard errors: σ √(ν'/N),
+            // ν' = (1 + φ)/(1 − φ) for the mean of an AR(1).
+            let se_mean = sigma * ((1.0 + phi) / (1.0 - phi) / nf).sqrt();
+            assert!(mean.abs() < 4.0 * se_mean, "dt {dt_s} s: mean {mean}");
+        }
+    }
+
+    #[test]
+    fn push_noise_is_a_function_of_the_seed() {
+        let a = push_noise(1e-3, 2000, 3);
+        assert_eq!(a, push_noise(1e-3, 2000, 3), "same seed, other draws");
+        let b = push_noise(1e-3, 2000, 4);
+        assert_ne!(a, b, "another seed, the same draws");
+        assert!(a.iter().zip(&b).filter(|(x, y)| x != y).count() > 1990);
+    }
+
+    #[test]
+    fn zero_push_noise_draws_nothing_and_ignores_the_seed() {
+        let mut params = GantryParams {
+            mode: FollowMode::Operator,
+            ..GantryParams::default()
+        };
+        params.operator.noise_std_mps = 0.0;
+        let run = |seed: u64| {
+            let mut state = GantryState::at_rest(Vector2::zeros(), seed);
+            for i in 0..3000 {
+                let t_s = f64::from(i) * 1e-3;
+                step_gantry(
+                    &params,
+                    &mut state,
+                    1e-3,
+                    &Vector2::zeros(),
+                    &Vector2::new(0.1 * t_s, 0.0),
+                    &Vector2::new(0.1, 0.0),
+                );
+            }
+            state
+        };
+        let (a, b) = (run(1), run(2));
+        assert_eq!(a.operator_noise_mps, Vector2::zeros());
+        assert_eq!(
+            (a.position_m, a.velocity_mps),
+            (b.position_m, b.velocity_mps)
+        );
+        assert!(a.position_m.x > 0.0, "the operator follows");
+    }
+
+    #[test]
+    fn push_noise_parameters_are_validated() {
+        let mut params = GantryParams::default();
+        params.operator.noise_std_mps = -0.1;
+        let message = params.validate().expect_err("negative std").to_string();
+        assert!(
+            message.contains("gantry.operator.noise_std_mps"),
+            "{message}"
+        );
+        let mut params = GantryParams::default();
+        params.operator.noise_correlation_s = 0.0;
+        let message = params.validate().expect_err("zero θ").to_string();
+        assert!(
+            message.contains("gantry.operator.noise_correlation_s"),
+            "{message}"
+        );
     }
 }

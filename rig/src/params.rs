@@ -68,6 +68,10 @@ pub struct RigSwitches {
     /// The gantry lags the robot. Off: the guide exit is kept exactly above
     /// the attachment point.
     pub gantry_lag: bool,
+    /// The operator pushes unsteadily (`gantry.mode = "operator"`): an
+    /// Ornstein–Uhlenbeck velocity noise drawn from `sim.seed`
+    /// (`gantry.operator.noise_std_mps`). Off: the noiseless operator.
+    pub operator_noise: bool,
     /// Parasitic mass: the coils' effective mass along the rope and the
     /// attachment hardware. Off: neither (a counterweight keeps its own mass).
     pub parasitic_mass: bool,
@@ -91,6 +95,7 @@ impl Default for RigSwitches {
             guide_friction: true,
             rope_elasticity: true,
             gantry_lag: true,
+            operator_noise: true,
             parasitic_mass: true,
             off_vertical: true,
             legs_feel_earth_gravity: true,
@@ -109,6 +114,7 @@ impl RigSwitches {
             guide_friction: false,
             rope_elasticity: false,
             gantry_lag: false,
+            operator_noise: false,
             parasitic_mass: false,
             off_vertical: false,
             legs_feel_earth_gravity: false,

@@ -22,7 +22,7 @@
 
 use crate::counterweight::counterweight_pull_n;
 use crate::error::{RigError, check_input_finite};
-use crate::gantry::{FollowMode, GantryState, TravelLimit, step_gantry};
+use crate::gantry::{FollowMode, GantryParams, GantryState, TravelLimit, step_gantry};
 use crate::guide::{robot_side_tension_n, total_wrap_rad};
 use crate::off_vertical::rope_angle_from_vertical_rad;
 use crate::params::{OffloadKind, RigParams};
@@ -205,6 +205,9 @@ pub struct Rig {
     unstretched_length_m: f64,
     /// Guide friction coefficient (0 when switched off).
     friction_coefficient: f64,
+    /// The gantry's parameters as stepped (operator push noise 0 when
+    /// `switches.operator_noise` is off).
+    gantry_params: GantryParams,
     /// Sub-step, s.
     substep_s: f64,
     spring: SpringState,
@@ -220,7 +223,14 @@ impl Rig {
     /// A rig at static equilibrium with the attachment at `attachment_world_m`:
     /// the gantry above the attachment, the guide exit `mount.mount_height_m`
     /// above it, the rope pre-tensioned to the tensioner's static pull.
-    pub fn new(params: RigParams, attachment_world_m: Vector3<f64>) -> Result<Rig, RigError> {
+    /// `seed` (the scenario's `sim.seed`) seeds every random draw of the rig
+    /// (the operator's push noise): the same parameters, inputs and seed give
+    /// bit-identical outputs.
+    pub fn new(
+        params: RigParams,
+        attachment_world_m: Vector3<f64>,
+        seed: u64,
+    ) -> Result<Rig, RigError> {
         params.validate()?;
         for (i, name) in ["x", "y", "z"].iter().enumerate() {
             check_input_finite(&format!("attachment_world_m.{name}"), attachment_world_m[i])?;
@@ -288,18 +298,23 @@ impl Rig {
         } else {
             0.0
         };
+        let mut gantry_params = params.gantry.clone();
+        if !sw.operator_noise {
+            gantry_params.operator.noise_std_mps = 0.0;
+        }
         Ok(Rig {
             tensioner,
             mass_kg,
             ea_n,
             unstretched_length_m,
             friction_coefficient,
+            gantry_params,
             substep_s,
             spring: SpringState {
                 extension_m: x0_m,
                 velocity_mps: 0.0,
             },
-            gantry: GantryState::at_rest(attachment_world_m.xy()),
+            gantry: GantryState::at_rest(attachment_world_m.xy(), seed),
             exit_height_m: attachment_world_m.z + height_m,
             attachment_m: attachment_world_m,
             force_on_gantry_xy_n: Vector2::zeros(),
@@ -470,7 +485,7 @@ impl Rig {
         }
         let offset_m = attach_m.xy() - self.gantry.position_m;
         let reached = step_gantry(
-            &self.params.gantry,
+            &self.gantry_params,
             &mut self.gantry,
             h_s,
             &self.force_on_gantry_xy_n,

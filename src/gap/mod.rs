@@ -42,6 +42,7 @@ pub const ABLATIONS: &[(&str, &str)] = &[
     ("guide_friction", "guide friction"),
     ("rope_elasticity", "rope elasticity"),
     ("gantry_lag", "gantry lag"),
+    ("operator_noise", "operator push noise"),
     ("parasitic_mass", "parasitic mass"),
     ("off_vertical", "off-vertical rope force"),
     ("legs_feel_earth_gravity", "legs under Earth gravity"),
@@ -97,6 +98,7 @@ pub fn set_switch(switches: &mut rig::RigSwitches, name: &str, on: bool) -> bool
         "guide_friction" => &mut switches.guide_friction,
         "rope_elasticity" => &mut switches.rope_elasticity,
         "gantry_lag" => &mut switches.gantry_lag,
+        "operator_noise" => &mut switches.operator_noise,
         "parasitic_mass" => &mut switches.parasitic_mass,
         "off_vertical" => &mut switches.off_vertical,
         "legs_feel_earth_gravity" => &mut switches.legs_feel_earth_gravity,
@@ -162,6 +164,12 @@ pub fn environments(scenario: &Scenario) -> Result<Environments, GapError> {
         set_switch(&mut s.rig.switches, name, false);
         if s.rig.switches == before {
             continue; // already off: nothing to attribute
+        }
+        if *name == "operator_noise"
+            && (s.rig.gantry.mode != rig::gantry::FollowMode::Operator
+                || !s.rig.switches.gantry_lag)
+        {
+            continue; // no operator pushes the gantry: the same run again
         }
         ablations.push(((*name).to_owned(), (*label).to_owned(), validated(s, name)?));
     }

@@ -324,7 +324,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
         let (attachment_link, attachment_in_link_m) = attachment_in_model(world.model(), scenario)?;
         let p = world.world_from_links()[attachment_link] * Point3::from(attachment_in_link_m);
         rig = Some(RigLink {
-            rig: Rig::new(params, p.coords).map_err(SimError::Rig)?,
+            rig: Rig::new(params, p.coords, scenario.sim.seed).map_err(SimError::Rig)?,
             attachment_link,
             attachment_in_link_m,
         });
