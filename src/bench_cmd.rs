@@ -2,13 +2,19 @@
 //! how fast the coupled simulation runs, without and with recording.
 //!
 //! The scenario (default: the built-in rig walk at its own `sim.dt_s`) runs
-//! twice in this process on one thread: once writing nothing, once recording
-//! into a temporary `.rrd` file (no CSV in either, so that the recording's
-//! cost is measured alone). Each reports physics steps per wall-clock second
-//! and the real-time factor (simulated / wall time) of its stepping loop; the
-//! recording overhead is 1 − rtf_recorded / rtf_plain. A run that blows up is
-//! timed up to the blow-up and says so. A benchmark, not a test: nothing here
-//! asserts a speed.
+//! in this process on one thread, without output and recording into a
+//! temporary `.rrd` file (no CSV in either, so that the recording's cost is
+//! measured alone). One untimed warm-up run comes first (page faults, caches,
+//! the allocator's first growth), then `--repeat` timed pairs, plain and
+//! recorded alternating so that a slow patch of a noisy machine hits both.
+//! Each kind reports the median of its repeats, with the fastest and slowest:
+//! physics steps per wall-clock second and the real-time factor (simulated /
+//! wall time) of the stepping loop. The recording overhead is
+//! 1 − rtf_recorded / rtf_plain of the medians. rerun encodes and writes on
+//! its own threads, so on a machine with a free core part of the recording's
+//! cost is not on the stepping loop's clock. A run that blows up is timed up
+//! to the blow-up and says so. A benchmark, not a test: nothing here asserts a
+//! speed.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,9 +35,57 @@ pub struct BenchArgs {
     /// Simulated seconds per run instead of the scenario's `sim.duration_s`.
     #[arg(long = "duration-s", value_name = "S")]
     pub duration_s: Option<f64>,
+    /// Timed runs of each kind (plain, recorded), after one warm-up run; 1..=50.
+    #[arg(long, value_name = "N", default_value_t = 3,
+          value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub repeat: u32,
     /// Field overrides.
     #[command(flatten)]
     pub overrides: OverrideArgs,
+}
+
+/// The repeats of one kind of run.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchStats {
+    /// Physics steps per wall-clock second, median of the repeats.
+    pub steps_per_s: f64,
+    /// Simulated seconds per wall-clock second, median of the repeats.
+    pub real_time_factor: f64,
+    /// Slowest and fastest real-time factor of the repeats.
+    pub real_time_factor_range: [f64; 2],
+    /// Simulated time per run, s.
+    pub simulated_s: f64,
+    /// Every repeat, in the order run.
+    pub runs: Vec<BenchRun>,
+    /// Set when the runs stopped early.
+    pub blow_up: Option<String>,
+}
+
+impl BenchStats {
+    fn from_runs(runs: Vec<BenchRun>) -> BenchStats {
+        let median = |f: fn(&BenchRun) -> f64| {
+            let mut v: Vec<f64> = runs.iter().map(f).collect();
+            v.sort_by(f64::total_cmp);
+            let n = v.len();
+            if n % 2 == 1 {
+                v[n / 2]
+            } else {
+                0.5 * (v[n / 2 - 1] + v[n / 2])
+            }
+        };
+        let rtf: Vec<f64> = runs.iter().map(|r| r.real_time_factor).collect();
+        BenchStats {
+            steps_per_s: median(|r| r.steps_per_s),
+            real_time_factor: median(|r| r.real_time_factor),
+            real_time_factor_range: [
+                rtf.iter().copied().fold(f64::INFINITY, f64::min),
+                rtf.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ],
+            simulated_s: runs.first().map_or(0.0, |r| r.simulated_s),
+            blow_up: runs.iter().find_map(|r| r.blow_up.clone()),
+            runs,
+        }
+    }
 }
 
 /// One timed run.
@@ -58,11 +112,15 @@ pub struct BenchResult {
     pub controller: String,
     /// Physics step, s.
     pub dt_s: f64,
+    /// rapier substeps per physics step.
+    pub solver_substeps: usize,
+    /// Timed runs of each kind.
+    pub repeat: u32,
     /// Without recording.
-    pub plain: BenchRun,
+    pub plain: BenchStats,
     /// With recording to a file.
-    pub recorded: BenchRun,
-    /// 1 − rtf_recorded / rtf_plain.
+    pub recorded: BenchStats,
+    /// 1 − rtf_recorded / rtf_plain, of the medians.
     pub recording_overhead: f64,
 }
 
@@ -96,7 +154,16 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<BenchResult> {
         keep_series: false,
         ..RunOptions::default()
     };
-    let (summary, plain) = timed(&scenario, &base)?;
+    // warm-up: untimed, at most 2 simulated seconds
+    let warm_up = RunOptions {
+        duration_s: Some(
+            args.duration_s
+                .unwrap_or(scenario.sim.duration_s)
+                .min(WARM_UP_S),
+        ),
+        ..base.clone()
+    };
+    let (summary, _) = timed(&scenario, &warm_up)?;
     let dir = std::env::temp_dir().join(format!("offload-twin-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let path = dir.join(sim::RECORDING_FILE);
@@ -105,20 +172,45 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<BenchResult> {
             path: path.clone(),
             prefix: "bench".into(),
         },
-        ..base
+        ..base.clone()
     };
-    let recorded = timed(&scenario, &recorded_opts);
+    let mut plain = Vec::new();
+    let mut recorded = Vec::new();
+    let mut outcome = Ok(());
+    for _ in 0..args.repeat {
+        match timed(&scenario, &base) {
+            Ok((_, run)) => plain.push(run),
+            Err(e) => {
+                outcome = Err(e);
+                break;
+            }
+        }
+        match timed(&scenario, &recorded_opts) {
+            Ok((_, run)) => recorded.push(run),
+            Err(e) => {
+                outcome = Err(e);
+                break;
+            }
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
-    let (_, recorded) = recorded?;
+    outcome?;
+    let plain = BenchStats::from_runs(plain);
+    let recorded = BenchStats::from_runs(recorded);
     Ok(BenchResult {
         scenario: scenario.name.clone(),
         controller: summary.controller,
         dt_s: scenario.sim.dt_s,
+        solver_substeps: scenario.sim.solver_substeps,
+        repeat: args.repeat,
         recording_overhead: 1.0 - recorded.real_time_factor / plain.real_time_factor,
         plain,
         recorded,
     })
 }
+
+/// Simulated seconds of the untimed warm-up run (at most the run's own length).
+const WARM_UP_S: f64 = 2.0;
 
 /// Run `bench`.
 pub fn run(args: &BenchArgs) -> ExitCode {
@@ -134,17 +226,18 @@ pub fn run(args: &BenchArgs) -> ExitCode {
                 }
             } else {
                 println!(
-                    "bench: {} ({}), dt = {} s, one thread",
-                    r.scenario, r.controller, r.dt_s
+                    "bench: {} ({}), dt = {} s, {} solver substeps, one thread; median of {} runs after a warm-up",
+                    r.scenario, r.controller, r.dt_s, r.solver_substeps, r.repeat
                 );
-                for (name, run) in [("plain", &r.plain), ("recorded", &r.recorded)] {
+                for (name, s) in [("plain", &r.plain), ("recorded", &r.recorded)] {
                     println!(
-                        "  {name:<9} {:>9.0} steps/s  {:>7.1}x real time  ({:.2} s simulated in {:.3} s){}",
-                        run.steps_per_s,
-                        run.real_time_factor,
-                        run.simulated_s,
-                        run.wall_s,
-                        run.blow_up
+                        "  {name:<9} {:>9.0} steps/s  {:>7.1}x real time  (range {:.1}–{:.1}x; {:.2} s simulated per run){}",
+                        s.steps_per_s,
+                        s.real_time_factor,
+                        s.real_time_factor_range[0],
+                        s.real_time_factor_range[1],
+                        s.simulated_s,
+                        s.blow_up
                             .as_ref()
                             .map(|b| format!("  [stopped at {b}]"))
                             .unwrap_or_default()

@@ -212,5 +212,5 @@ fn every_example_study_expands_to_valid_runs_with_known_plot_columns() {
             }
         }
     }
-    assert_eq!(count, 4);
+    assert_eq!(count, 5);
 }

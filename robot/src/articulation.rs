@@ -176,8 +176,9 @@ fn p2i(p: &Pose) -> Isometry3<f64> {
 
 /// The rapier world with one robot: pipeline, sets, floor, actuators.
 pub struct RobotWorld {
-    /// The rapier world (public so that a coupled simulation can add bodies).
-    pub physics: PhysicsWorld,
+    /// The rapier world. Private: only [`Self::step`] moves the bodies, so the
+    /// joint state cached after each step stays true.
+    physics: PhysicsWorld,
     model: RobotModel,
     params: WorldParams,
     bodies: Vec<RigidBodyHandle>,
@@ -189,6 +190,10 @@ pub struct RobotWorld {
     friction_nm: Vec<f64>,
     external: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
     step_count: u64,
+    /// Joint positions and velocities, model order, as of the end of the last step
+    /// (or construction): computed once per step, read by every accessor.
+    q_rad: Vec<f64>,
+    qd_radps: Vec<f64>,
 }
 
 impl RobotWorld {
@@ -253,6 +258,9 @@ impl RobotWorld {
         physics
             .integration_parameters
             .num_internal_stabilization_iterations = params.stabilization_iterations;
+        // no CCD: the only thing to collide with is the floor, a half-space, which
+        // nothing can tunnel through (CCD's fast-body checks cost every step)
+        physics.integration_parameters.max_ccd_substeps = 0;
         // per-point Coulomb friction: its solver impulses are written back per contact,
         // so the foot forces (and the torque check against them) are exact
         physics.integration_parameters.friction_model =
@@ -330,9 +338,9 @@ impl RobotWorld {
         }
         let floor = if params.floor {
             let ground = physics.bodies.insert(RigidBodyBuilder::fixed().build());
-            // a 200 m x 200 m slab whose top face is the plane z = 0
-            let c = ColliderBuilder::cuboid(100.0, 100.0, 0.5)
-                .translation(Vector::new(0.0, 0.0, -0.5))
+            // the half-space z ≤ 0 (parry's ball/convex-vs-half-space contact is
+            // cheaper than a box's, and has no edges to fall off)
+            let c = ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(Vector::Z))
                 .friction(params.friction)
                 .collision_groups(floor_group)
                 .solver_groups(floor_group)
@@ -450,8 +458,11 @@ impl RobotWorld {
             friction_nm: vec![0.0; n],
             external: Vec::new(),
             step_count: 0,
+            q_rad: vec![0.0; n],
+            qd_radps: vec![0.0; n],
         };
         world.physics.integration_parameters.dt = params.dt_s;
+        world.refresh_joint_state();
         Ok(world)
     }
 
@@ -599,14 +610,33 @@ impl RobotWorld {
         }
     }
 
+    /// Recompute the cached joint state from the bodies (after anything moves them).
+    fn refresh_joint_state(&mut self) {
+        for k in 0..self.joints.len() {
+            let (q, qd) = self.joint_state(&self.joints[k]);
+            self.q_rad[k] = q;
+            self.qd_radps[k] = qd;
+        }
+    }
+
     /// Joint positions (rad or m), model joint order.
     pub fn joint_positions(&self) -> Vec<f64> {
-        self.joints.iter().map(|j| self.joint_state(j).0).collect()
+        self.q_rad.clone()
     }
 
     /// Joint velocities (rad/s or m/s), model joint order.
     pub fn joint_velocities(&self) -> Vec<f64> {
-        self.joints.iter().map(|j| self.joint_state(j).1).collect()
+        self.qd_radps.clone()
+    }
+
+    /// Joint positions (rad or m), model joint order, borrowed (no allocation).
+    pub fn joint_positions_rad(&self) -> &[f64] {
+        &self.q_rad
+    }
+
+    /// Joint velocities (rad/s or m/s), model joint order, borrowed (no allocation).
+    pub fn joint_velocities_radps(&self) -> &[f64] {
+        &self.qd_radps
     }
 
     /// Set the joint command (targets, feed-forward, optional per-joint gains), held
@@ -660,11 +690,11 @@ impl RobotWorld {
                 b.reset_torques(false);
             }
         }
-        // every joint's state is read before any torque is applied (forces do not move
-        // bodies before the step, so reading inside the loop is equivalent)
+        // every joint's state is the one cached at the end of the last step (forces do
+        // not move bodies before the step)
         for k in 0..self.joints.len() {
             let j = self.joints[k];
-            let (q, qd) = self.joint_state(&j);
+            let (q, qd) = (self.q_rad[k], self.qd_radps[k]);
             let qt = self.command.q_target_rad[k];
             let ff = self.command.tau_ff_nm[k];
             let (kp, kd) = self.command.gains(k, &act);
@@ -725,6 +755,7 @@ impl RobotWorld {
         }
         self.physics.step();
         self.step_count += 1;
+        self.refresh_joint_state();
         if act.model == ActuatorModel::Implicit {
             // impulse joints: rapier writes back the motor impulse of the last substep
             // (of dt / n); the torque the joint received in that substep is −λ n / dt
@@ -751,7 +782,7 @@ impl RobotWorld {
                         continue;
                     }
                 }
-                let (q, qd) = self.joint_state(&self.joints[k]);
+                let (q, qd) = (self.q_rad[k], self.qd_radps[k]);
                 let ff = self.command.tau_ff_nm[k];
                 let effort = self.joints[k].effort;
                 self.torque_nm[k] = if kp > 0.0 {
@@ -851,7 +882,7 @@ impl RobotWorld {
             let pos = if weight > 0.0 {
                 moment_pt / weight
             } else {
-                self.world_from_links()[*link].translation.vector
+                g2v(self.body(*link).position().translation)
             };
             out.push(FootContact {
                 link: *link,

@@ -19,20 +19,31 @@ pub fn leg_gravity_torques(
     world_from_link: &[Isometry3<f64>],
     gravity_mps2: &Vector3<f64>,
 ) -> Vec<f64> {
+    // Σ_{i ∈ below(j)} (c_i − p_j) × m_i g = (Σ m_i c_i − M_j p_j) × g, with the
+    // subtree sums M_j = Σ m_i and Σ m_i c_i accumulated leaf-to-root in one pass:
+    // the joints are depth-first from the base, so in reverse order every child's
+    // subtree is complete before it is added to its parent.
+    let n = model.links.len();
+    let mut mass_kg = vec![0.0; n];
+    let mut first_moment_kgm = vec![Vector3::zeros(); n];
+    for (l, link) in model.links.iter().enumerate() {
+        mass_kg[l] = link.mass_kg;
+        first_moment_kgm[l] =
+            link.mass_kg * (world_from_link[l] * Point3::from(link.com_in_link_m)).coords;
+    }
+    for j in model.joints.iter().rev() {
+        mass_kg[j.parent] += mass_kg[j.child];
+        let child = first_moment_kgm[j.child];
+        first_moment_kgm[j.parent] += child;
+    }
     let mut out = Vec::with_capacity(model.num_actuated());
     for j in model.actuated_joints() {
         let joint_in_world = world_from_link[j.parent] * j.parent_from_joint;
         let axis = joint_in_world.rotation * j.axis.into_inner();
         let p = joint_in_world.translation.vector;
-        let mut moment = Vector3::zeros();
-        let mut weight = Vector3::zeros();
-        for l in model.subtree(j.child) {
-            let link = &model.links[l];
-            let c = (world_from_link[l] * Point3::from(link.com_in_link_m)).coords;
-            let f = link.mass_kg * gravity_mps2;
-            moment += (c - p).cross(&f);
-            weight += f;
-        }
+        let m = mass_kg[j.child];
+        let weight = m * gravity_mps2;
+        let moment = (first_moment_kgm[j.child] - m * p).cross(gravity_mps2);
         out.push(match j.kind {
             crate::model::JointKind::Prismatic => -axis.dot(&weight),
             _ => -axis.dot(&moment),

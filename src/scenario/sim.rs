@@ -75,7 +75,13 @@ impl SimParams {
         c.closed("sim.dt_s", self.dt_s, MIN_DT_S, MAX_DT_S, "s");
         c.open_closed("sim.duration_s", self.duration_s, 0.0, MAX_DURATION_S, "s");
         let max = MAX_SOLVER_PASSES as u64;
-        c.closed_int("sim.solver_substeps", self.solver_substeps as u64, 1, max, "");
+        c.closed_int(
+            "sim.solver_substeps",
+            self.solver_substeps as u64,
+            1,
+            max,
+            "",
+        );
         c.closed_int(
             "sim.stabilization_iterations",
             self.stabilization_iterations as u64,
