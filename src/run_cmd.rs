@@ -121,6 +121,7 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
         .clone()
         .unwrap_or_else(|| scenario.output.dir.clone());
     let record = scenario.output.record && !args.no_record;
+    let files = written_files(&out, scenario.output.timeseries, record);
     let opts = RunOptions {
         duration_s: args.duration_s,
         ..RunOptions::to_dir(&out, record)
@@ -128,7 +129,7 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
     match sim::run_scenario(&scenario, &opts) {
         Ok(result) => {
             print!("{}", summary_table(&result.summary));
-            print_files(&out, record);
+            print!("{files}");
             Ok((ExitCode::SUCCESS, out))
         }
         Err(SimError::BlowUp {
@@ -138,7 +139,7 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
         }) => {
             if let Some(partial) = partial {
                 print!("{}", summary_table(&partial.summary));
-                print_files(&out, record);
+                print!("{files}");
             }
             eprintln!("error: simulation stopped at t = {t_s:.4} s: {cause}");
             eprintln!("(everything up to then is kept in {})", out.display());
@@ -152,16 +153,19 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
     }
 }
 
-fn print_files(out: &Path, record: bool) {
-    println!("wrote {}", out.join(sim::SUMMARY_FILE).display());
-    println!("wrote {}", out.join(sim::TIMESERIES_FILE).display());
-    if record {
-        println!(
-            "wrote {}  (view: rerun {})",
-            out.join(sim::RECORDING_FILE).display(),
-            out.join(sim::RECORDING_FILE).display()
-        );
+/// The "wrote FILE" lines for the files a run writes into `out`: the
+/// summary always, the time series only with `output.timeseries`, the
+/// recording only when recording.
+fn written_files(out: &Path, timeseries: bool, record: bool) -> String {
+    let mut lines = format!("wrote {}\n", out.join(sim::SUMMARY_FILE).display());
+    if timeseries {
+        lines += &format!("wrote {}\n", out.join(sim::TIMESERIES_FILE).display());
     }
+    if record {
+        let rrd = out.join(sim::RECORDING_FILE);
+        lines += &format!("wrote {}  (view: rerun {})\n", rrd.display(), rrd.display());
+    }
+    lines
 }
 
 /// Run `run`.
@@ -172,5 +176,23 @@ pub fn run(args: &RunArgs) -> ExitCode {
             eprintln!("error: {error:#}");
             ExitCode::from(2)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_files_written_are_reported() {
+        let out = Path::new("runs/x");
+        let all = written_files(out, true, true);
+        for file in [sim::SUMMARY_FILE, sim::TIMESERIES_FILE, sim::RECORDING_FILE] {
+            assert!(all.contains(file), "{all}");
+        }
+        let summary_only = written_files(out, false, false);
+        assert_eq!(summary_only.lines().count(), 1, "{summary_only}");
+        assert!(summary_only.contains(sim::SUMMARY_FILE));
+        assert!(!written_files(out, false, true).contains(sim::TIMESERIES_FILE));
     }
 }

@@ -2,9 +2,10 @@
 //!
 //! Invariants protected: a run writes `summary.json` with every required key,
 //! `timeseries.csv` with the required columns and one row per control step,
-//! and `recording.rrd`; a run that blows up exits with code 1, names the time
-//! and the cause, and keeps the rows written so far and a summary saying why
-//! it stopped.
+//! and `recording.rrd`, and reports only the files it wrote (no
+//! `timeseries.csv` with `output.timeseries = false`); a run that blows up
+//! exits with code 1, names the time and the cause, and keeps the rows
+//! written so far and a summary saying why it stopped.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -113,6 +114,36 @@ fn run_writes_summary_timeseries_and_recording() {
     assert!(rows.iter().all(|r| r.len() == header.len()));
     let rrd = std::fs::metadata(out.join("recording.rrd")).expect("recording written");
     assert!(rrd.len() > 1000, "recording is {} bytes", rrd.len());
+}
+
+#[test]
+fn timeseries_off_writes_and_reports_no_timeseries() {
+    let out = out_dir("no-timeseries");
+    let output = run(
+        &out,
+        &[
+            "--duration-s",
+            "0.1",
+            "--no-record",
+            "--set",
+            "output.timeseries=false",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let wrote: Vec<&str> = stdout.lines().filter(|l| l.starts_with("wrote ")).collect();
+    assert_eq!(wrote.len(), 1, "{stdout}");
+    assert!(wrote[0].ends_with("summary.json"), "{stdout}");
+    assert!(out.join("summary.json").is_file());
+    assert!(
+        !out.join("timeseries.csv").exists(),
+        "timeseries.csv written"
+    );
+    assert!(!out.join("recording.rrd").exists(), "recording.rrd written");
 }
 
 #[test]
