@@ -359,7 +359,10 @@ impl Rig {
     }
 
     /// Advance the rig by `dt_s` to the attachment state given at the end of
-    /// the step (positions are interpolated linearly inside the step).
+    /// the step (positions are interpolated linearly inside the step). Forces and
+    /// tensions in the output are the last sub-step's with the elastic rope, the
+    /// sub-steps' means (the impulse passed, divided by `dt_s`) with the
+    /// inextensible one; positions and velocities are end-of-step.
     pub fn step(
         &mut self,
         dt_s: f64,
@@ -392,9 +395,22 @@ impl Rig {
         let substeps = (dt_s / self.substep_s).ceil().max(1.0);
         let h_s = dt_s / substeps;
         let n = substeps as usize;
-        let mut tension_spring_n = 0.0;
-        let mut tension_robot_n = 0.0;
-        let mut force_on_robot_n = Vector3::zeros();
+        // The force on the robot, which holds it for its whole step: with the
+        // elastic rope, the last sub-step's (backward-Euler) force, whose
+        // end-of-step evaluation keeps the stiff rope–robot coupling stable (the
+        // sub-steps' mean lags by half a step and pumps the rope's ringing:
+        // tried, it grew ±25 N within 2 s on the hanging robot). With the
+        // inextensible rope the coils are slaved to the attachment and their
+        // whole velocity change falls into the first sub-step (the attachment is
+        // interpolated linearly), so only the sub-steps' mean, the impulse passed
+        // divided by dt, carries the coils' inertia m·Δv/dt to the robot; it is
+        // an explicit added mass, stable while the coils are lighter than the
+        // robot. Each mean is first + Σ (x − first) / n, exact for a constant.
+        let mut first: Option<(f64, f64, Vector3<f64>)> = None;
+        let mut tension_spring_dev_n = 0.0;
+        let mut tension_robot_dev_n = 0.0;
+        let mut force_on_robot_dev_n = Vector3::zeros();
+        let mut last = (0.0, 0.0, Vector3::zeros());
         for i in 1..=n {
             let attach_m = start_m + (attachment_world_m - start_m) * (i as f64 / substeps);
             self.step_gantry(h_s, &attach_m, &attachment_vel_world_mps, &mut events);
@@ -410,13 +426,13 @@ impl Rig {
             } else {
                 0.0
             };
-            tension_spring_n = match self.tensioner {
+            let tension_spring_n = match self.tensioner {
                 Tensioner::Ideal { force_n } => force_n,
                 _ => {
                     self.step_tensioner(h_s, robot_length_m, robot_length_rate_mps, &mut events)?
                 }
             };
-            tension_robot_n = match self.tensioner {
+            let tension_robot_n = match self.tensioner {
                 Tensioner::Ideal { .. } => tension_spring_n,
                 _ => robot_side_tension_n(
                     tension_spring_n,
@@ -426,14 +442,31 @@ impl Rig {
                     self.params.guide.direction_smoothing_mps,
                 ),
             };
-            force_on_robot_n =
+            let force_on_robot_n =
                 if self.params.switches.off_vertical && self.params.offload != OffloadKind::Ideal {
                     -exit_to_attach * (tension_robot_n / robot_length_m)
                 } else {
                     Vector3::new(0.0, 0.0, tension_robot_n)
                 };
             self.force_on_gantry_xy_n = -force_on_robot_n.xy();
+            let (ts0, tr0, f0) =
+                *first.get_or_insert((tension_spring_n, tension_robot_n, force_on_robot_n));
+            tension_spring_dev_n += tension_spring_n - ts0;
+            tension_robot_dev_n += tension_robot_n - tr0;
+            force_on_robot_dev_n += force_on_robot_n - f0;
+            last = (tension_spring_n, tension_robot_n, force_on_robot_n);
         }
+        let (tension_spring_n, tension_robot_n, force_on_robot_n) =
+            if self.params.switches.rope_elasticity {
+                last
+            } else {
+                let (ts0, tr0, f0) = first.unwrap_or(last);
+                (
+                    ts0 + tension_spring_dev_n / substeps,
+                    tr0 + tension_robot_dev_n / substeps,
+                    f0 + force_on_robot_dev_n / substeps,
+                )
+            };
         self.attachment_m = attachment_world_m;
         if !(tension_robot_n.is_finite() && force_on_robot_n.iter().all(|f| f.is_finite())) {
             return Err(RigError::Diverged {

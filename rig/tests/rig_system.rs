@@ -540,13 +540,11 @@ fn rope_elasticity_off_makes_the_springs_follow_the_robot_one_to_one() {
 
 /// With an inextensible rope the springs' inertia reaches the robot
 /// undiminished: the tension ripple is `m ω² A` (the springs accelerate with
-/// the robot). Known defect: the attachment is interpolated linearly inside a
-/// step, so the whole velocity change of the coils falls into the first
-/// sub-step, and `Rig::step` reports (and the coupled simulation applies) the
-/// last sub-step's tension, which is the bare pull F: the robot never feels
-/// the coil inertia when `rope_elasticity` is off. Run with `--ignored`.
+/// the robot). The coils' velocity change falls into the first sub-step of
+/// each step (the attachment is interpolated linearly), so this holds only
+/// because `Rig::step` reports, and the coupled simulation applies, the mean
+/// of the sub-steps' forces rather than the last one.
 #[test]
-#[ignore = "known defect: the last sub-step's tension misses the coil inertia (inextensible rope)"]
 fn inextensible_rope_passes_the_coil_inertia_to_the_robot() {
     let mut params = inertia_and_rope();
     params.switches.rope_elasticity = false;
