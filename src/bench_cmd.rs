@@ -22,6 +22,7 @@ use std::process::ExitCode;
 use serde::Serialize;
 
 use crate::scenario::{OverrideArgs, Scenario};
+use crate::sim::metrics::WallTimeSplit;
 use crate::sim::{self, RecordTarget, RunOptions, SimError, Summary};
 
 /// Arguments of `bench`.
@@ -55,6 +56,9 @@ pub struct BenchStats {
     pub real_time_factor_range: [f64; 2],
     /// Simulated time per run, s.
     pub simulated_s: f64,
+    /// Share of the repeats' total wall-clock time spent in rapier, the rig,
+    /// the controller and everything else (sums to 1).
+    pub time_fractions: WallTimeSplit,
     /// Every repeat, in the order run.
     pub runs: Vec<BenchRun>,
     /// Set when the runs stopped early.
@@ -74,7 +78,22 @@ impl BenchStats {
             }
         };
         let rtf: Vec<f64> = runs.iter().map(|r| r.real_time_factor).collect();
+        let mut sum = WallTimeSplit::default();
+        for r in &runs {
+            sum.physics_s += r.wall_time_split_s.physics_s;
+            sum.rig_s += r.wall_time_split_s.rig_s;
+            sum.controller_s += r.wall_time_split_s.controller_s;
+            sum.other_s += r.wall_time_split_s.other_s;
+        }
+        let total = sum.physics_s + sum.rig_s + sum.controller_s + sum.other_s;
+        let share = |x: f64| if total > 0.0 { x / total } else { 0.0 };
         BenchStats {
+            time_fractions: WallTimeSplit {
+                physics_s: share(sum.physics_s),
+                rig_s: share(sum.rig_s),
+                controller_s: share(sum.controller_s),
+                other_s: share(sum.other_s),
+            },
             steps_per_s: median(|r| r.steps_per_s),
             real_time_factor: median(|r| r.real_time_factor),
             real_time_factor_range: [
@@ -99,6 +118,8 @@ pub struct BenchRun {
     pub simulated_s: f64,
     /// Wall-clock time of the stepping loop, s.
     pub wall_s: f64,
+    /// Where that time went, s.
+    pub wall_time_split_s: WallTimeSplit,
     /// Set when the run stopped early.
     pub blow_up: Option<String>,
 }
@@ -138,6 +159,7 @@ fn timed(scenario: &Scenario, opts: &RunOptions) -> Result<(Summary, BenchRun), 
         real_time_factor: summary.real_time_factor,
         simulated_s: summary.duration_s,
         wall_s: summary.wall_time_s,
+        wall_time_split_s: summary.wall_time_split_s,
         blow_up: summary
             .blow_up
             .as_ref()
@@ -244,6 +266,16 @@ pub fn run(args: &BenchArgs) -> ExitCode {
                     );
                 }
                 println!("  recording overhead {:.1} %", 100.0 * r.recording_overhead);
+                for (name, s) in [("plain", &r.plain), ("recorded", &r.recorded)] {
+                    let f = &s.time_fractions;
+                    println!(
+                        "  time in ({name}): rapier {:.0} %, rig {:.0} %, controller {:.0} %, other {:.0} %",
+                        100.0 * f.physics_s,
+                        100.0 * f.rig_s,
+                        100.0 * f.controller_s,
+                        100.0 * f.other_s
+                    );
+                }
             }
             ExitCode::SUCCESS
         }

@@ -1,5 +1,6 @@
-//! `offload-twin bench`: the JSON it prints has the medians, the ranges and
-//! every repeat, the warm-up is not among the repeats, and a bad `--repeat` is
+//! `offload-twin bench`: the JSON it prints has the medians, the ranges, the
+//! split of the time (shares summing to 1) and every repeat, the warm-up is
+//! not among the repeats, and a bad `--repeat` is
 //! refused with the CLI's usage exit code. Nothing here asserts a speed: a
 //! benchmark is not a timed test.
 
@@ -50,6 +51,15 @@ fn json_has_medians_ranges_and_each_repeat() {
                 "50 steps of 2 ms"
             );
         }
+        let f = &s["time_fractions"];
+        let parts: Vec<f64> = ["physics_s", "rig_s", "controller_s", "other_s"]
+            .iter()
+            .map(|k| f[*k].as_f64().unwrap())
+            .collect();
+        assert!(parts.iter().all(|x| (0.0..=1.0).contains(x)), "{parts:?}");
+        assert!((parts.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{parts:?}");
+        // the rig walk steps rapier and the rig: both take measurable time
+        assert!(parts[0] > 0.0 && parts[1] > 0.0, "{parts:?}");
         rtf.sort_by(f64::total_cmp);
         assert_eq!(
             s["real_time_factor"].as_f64().unwrap(),

@@ -194,6 +194,8 @@ pub struct RobotWorld {
     /// (or construction): computed once per step, read by every accessor.
     q_rad: Vec<f64>,
     qd_radps: Vec<f64>,
+    /// Wall-clock time spent in rapier's step so far, s (timing only).
+    physics_wall_s: f64,
 }
 
 impl RobotWorld {
@@ -460,6 +462,7 @@ impl RobotWorld {
             step_count: 0,
             q_rad: vec![0.0; n],
             qd_radps: vec![0.0; n],
+            physics_wall_s: 0.0,
         };
         world.physics.integration_parameters.dt = params.dt_s;
         world.refresh_joint_state();
@@ -676,6 +679,12 @@ impl RobotWorld {
         &self.torque_nm
     }
 
+    /// Wall-clock time spent inside rapier's step since the world was built, s
+    /// (machine-dependent; for profiling, e.g. `offload-twin bench`).
+    pub fn physics_wall_s(&self) -> f64 {
+        self.physics_wall_s
+    }
+
     /// Joint friction torque applied in the last step (N m or N), model order.
     pub fn joint_friction_torques(&self) -> &[f64] {
         &self.friction_nm
@@ -753,7 +762,9 @@ impl RobotWorld {
                 b.add_force_at_point(v2g(&f), v2g(&p), false);
             }
         }
+        let start = std::time::Instant::now();
         self.physics.step();
+        self.physics_wall_s += start.elapsed().as_secs_f64();
         self.step_count += 1;
         self.refresh_joint_state();
         if act.model == ActuatorModel::Implicit {

@@ -268,6 +268,8 @@ pub struct PhysicsStats {
     pub max_radial_error_n: f64,
     /// Largest F_z, N.
     pub max_vertical_error_n: f64,
+    /// Wall-clock time spent in `Rig::step`, s (timing only).
+    pub rig_wall_s: f64,
 }
 
 impl Default for PhysicsStats {
@@ -283,6 +285,7 @@ impl Default for PhysicsStats {
             max_radial_offset_m: 0.0,
             max_radial_error_n: 0.0,
             max_vertical_error_n: 0.0,
+            rig_wall_s: 0.0,
         }
     }
 }
@@ -525,7 +528,10 @@ fn pre_physics(
     if let Some(link) = rig.as_mut() {
         let p = (poses[link.attachment_link] * Point3::from(link.attachment_in_link_m)).coords;
         let v = world.point_velocity(link.attachment_link, &p);
-        let out = link.rig.step(dt_s, p, v).map_err(|e| match e {
+        let start = std::time::Instant::now();
+        let out = link.rig.step(dt_s, p, v);
+        stats.rig_wall_s += start.elapsed().as_secs_f64();
+        let out = out.map_err(|e| match e {
             rig::RigError::Diverged { detail } => blow_up(BlowUpCause::NonFinite {
                 detail: format!("rig: {detail}"),
             }),

@@ -29,8 +29,8 @@ pub struct BlowUpSummary {
 }
 
 /// The summary of a run. Timing fields (`steps_per_s`, `real_time_factor`,
-/// `wall_time_s`) depend on the machine; every other field is a pure
-/// function of the scenario and its seed.
+/// `wall_time_s`, `wall_time_split_s`) depend on the machine; every other
+/// field is a pure function of the scenario and its seed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     /// Scenario name.
@@ -94,6 +94,8 @@ pub struct Summary {
     pub real_time_factor: f64,
     /// Wall-clock time of the stepping loop, s (timing).
     pub wall_time_s: f64,
+    /// Where the stepping loop's wall-clock time went, s (timing).
+    pub wall_time_split_s: WallTimeSplit,
     /// Set when the run stopped early.
     pub blow_up: Option<BlowUpSummary>,
 }
@@ -106,9 +108,24 @@ impl Summary {
             steps_per_s: 0.0,
             real_time_factor: 0.0,
             wall_time_s: 0.0,
+            wall_time_split_s: WallTimeSplit::default(),
             ..self.clone()
         }
     }
+}
+
+/// Where the wall-clock time of a run's stepping loop went, s.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct WallTimeSplit {
+    /// Inside rapier's step (collision detection, the constraint solver).
+    pub physics_s: f64,
+    /// Inside `Rig::step` (springs, rope, guide, gantry).
+    pub rig_s: f64,
+    /// Inside the controller's `step` (gait or pose controller, ONNX policy).
+    pub controller_s: f64,
+    /// Everything else: actuators and gravity compensation, state accessors,
+    /// metrics, the time series and the recording.
+    pub other_s: f64,
 }
 
 /// Accumulates the per-control-step figures of a run.
@@ -227,6 +244,17 @@ impl SummaryAccumulator {
             steps_per_s: stats.steps as f64 / wall_s,
             real_time_factor: duration_s / wall_s,
             wall_time_s: wall_s,
+            wall_time_split_s: {
+                let physics_s = sim.world().physics_wall_s();
+                let rig_s = stats.rig_wall_s;
+                let controller_s = sim.closed_loop().controller_wall_s();
+                WallTimeSplit {
+                    physics_s,
+                    rig_s,
+                    controller_s,
+                    other_s: (wall_s - physics_s - rig_s - controller_s).max(0.0),
+                }
+            },
             blow_up: None,
         }
     }

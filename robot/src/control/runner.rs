@@ -284,6 +284,8 @@ pub struct ClosedLoop {
     targets: Option<JointTargets>,
     initial_height_m: f64,
     state: LoopState,
+    /// Wall-clock time spent in the controller's `step` so far, s (timing only).
+    controller_wall_s: f64,
 }
 
 impl ClosedLoop {
@@ -318,6 +320,7 @@ impl ClosedLoop {
             targets: None,
             initial_height_m,
             state: LoopState::Up,
+            controller_wall_s: 0.0,
         })
     }
 
@@ -329,6 +332,12 @@ impl ClosedLoop {
     /// Control period (s).
     pub fn control_period_s(&self) -> f64 {
         self.decimation as f64 * self.world.dt_s()
+    }
+
+    /// Wall-clock time spent in the controller's `step` so far, s
+    /// (machine-dependent; for profiling).
+    pub fn controller_wall_s(&self) -> f64 {
+        self.controller_wall_s
     }
 
     /// The world (read).
@@ -444,7 +453,10 @@ impl ClosedLoop {
         if self.targets.is_none() {
             self.controller.reset(&input)?;
         }
-        let t = self.controller.step(&input)?;
+        let start = std::time::Instant::now();
+        let t = self.controller.step(&input);
+        self.controller_wall_s += start.elapsed().as_secs_f64();
+        let t = t?;
         let n = q.len();
         for (what, len) in [
             ("joint targets q_target_rad", t.q_target_rad.len()),
