@@ -122,6 +122,11 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
         .unwrap_or_else(|| scenario.output.dir.clone());
     let record = scenario.output.record && !args.no_record;
     let files = written_files(&out, scenario.output.timeseries, record);
+    // Files this run will not write but an earlier run left in `out`: say so,
+    // so that nobody reads an old time series next to a new summary.
+    for note in stale_files(&out, scenario.output.timeseries, record) {
+        eprintln!("{note}");
+    }
     let opts = RunOptions {
         duration_s: args.duration_s,
         ..RunOptions::to_dir(&out, record)
@@ -168,6 +173,29 @@ fn written_files(out: &Path, timeseries: bool, record: bool) -> String {
     lines
 }
 
+/// A note for each output file that exists in `out` from an earlier run but
+/// that this run will not write (its output switched off). The files are
+/// left alone: they are the user's.
+fn stale_files(out: &Path, timeseries: bool, record: bool) -> Vec<String> {
+    [
+        (
+            sim::TIMESERIES_FILE,
+            timeseries,
+            "output.timeseries = false",
+        ),
+        (sim::RECORDING_FILE, record, "no recording"),
+    ]
+    .into_iter()
+    .filter(|(file, written, _)| !written && out.join(file).exists())
+    .map(|(file, _, why)| {
+        format!(
+            "note: {} is from an earlier run ({why} in this one); it is not updated",
+            out.join(file).display()
+        )
+    })
+    .collect()
+}
+
 /// Run `run`.
 pub fn run(args: &RunArgs) -> ExitCode {
     match run_inner(args) {
@@ -194,5 +222,23 @@ mod tests {
         assert_eq!(summary_only.lines().count(), 1, "{summary_only}");
         assert!(summary_only.contains(sim::SUMMARY_FILE));
         assert!(!written_files(out, false, true).contains(sim::TIMESERIES_FILE));
+    }
+
+    #[test]
+    fn files_left_by_an_earlier_run_are_noted_when_not_rewritten() {
+        let out = std::env::temp_dir().join(format!("ot-stale-{}", std::process::id()));
+        std::fs::create_dir_all(&out).unwrap();
+        assert!(
+            stale_files(&out, false, false).is_empty(),
+            "nothing there yet"
+        );
+        std::fs::write(out.join(sim::TIMESERIES_FILE), "t_s\n").unwrap();
+        std::fs::write(out.join(sim::RECORDING_FILE), "").unwrap();
+        let notes = stale_files(&out, false, true);
+        assert_eq!(notes.len(), 1, "{notes:?}");
+        assert!(notes[0].contains(sim::TIMESERIES_FILE), "{notes:?}");
+        assert_eq!(stale_files(&out, false, false).len(), 2);
+        assert!(stale_files(&out, true, true).is_empty(), "both rewritten");
+        std::fs::remove_dir_all(&out).unwrap();
     }
 }
