@@ -413,7 +413,7 @@ impl ClosedLoop {
             self.world.step().map_err(|e| E::from(e.into()))?;
             let s = power_sample(
                 self.world.joint_torques(),
-                &self.world.joint_velocities(),
+                self.world.joint_velocities_radps(),
                 &self.params.power,
             );
             power_sum.mechanical_w += s.mechanical_w;
