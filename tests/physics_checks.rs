@@ -66,9 +66,16 @@ fn hanging_robot_stays_still_and_tension_matches_spring() {
     // The operator holds the gantry steady: the push noise would swing the
     // hanging robot like a pendulum.
     let steady = "rig.switches.operator_noise=false";
-    for dt in ["sim.dt_s=0.002", "sim.dt_s=0.01"] {
-        let w = weight_n(&[dt, steady]);
-        let scenario = hanging(w, &[dt, steady]);
+    // At 10 ms the explicit rope coupling holds a period-2 ring (±14 N): the
+    // samples are taken every physics step there (100 Hz control), else the
+    // 50 Hz samples would see every other step only and alias the ring into an
+    // offset of the mean.
+    for (dt, rate) in [
+        ("sim.dt_s=0.002", "controller.policy_rate_hz=50"),
+        ("sim.dt_s=0.01", "controller.policy_rate_hz=100"),
+    ] {
+        let w = weight_n(&[dt, steady, rate]);
+        let scenario = hanging(w, &[dt, steady, rate]);
         let result = run(&scenario, 2.0);
         let s = &result.series;
         assert!(
@@ -96,8 +103,8 @@ fn hanging_robot_stays_still_and_tension_matches_spring() {
             "{dt}: tension {mean_t} N vs spring {w} N"
         );
         // At the default step every sample is in the band; at the largest
-        // step (10 ms) the rope rings by up to ~15 N around it, so only the
-        // mean and the stillness are required there.
+        // step (10 ms) the rope rings by up to ~15 N around it (both engines),
+        // so only the mean and the stillness are required there.
         if dt == "sim.dt_s=0.002" {
             for t in &tensions {
                 assert!((t - w).abs() < 3.0, "{dt}: tension {t} N vs spring {w} N");

@@ -16,6 +16,7 @@ use crate::actuator::{
     ActuatorError, ActuatorModel, ActuatorParams, JointCommand, friction_torque_nm, pd_torque_nm,
 };
 use crate::model::{Geometry, JointKind, ModelError, RobotModel};
+use crate::reduced::{ContactSolverParams, JointDrive, ReducedArticulation, ReducedError};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::*;
@@ -61,24 +62,32 @@ pub enum WorldError {
     /// An index was out of range.
     #[error("no link with index {0}")]
     NoLink(usize),
+    /// The reduced engine refused the model or a step.
+    #[error("reduced articulation: {0}")]
+    Reduced(#[from] ReducedError),
 }
 
 /// Which rapier articulation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ArticulationKind {
-    /// Reduced-coordinate multibody joints.
+    /// rapier's reduced-coordinate multibody joints.
     Multibody,
-    /// Maximal-coordinate impulse joints (default: faster, passes the fidelity tests).
-    #[default]
+    /// rapier's maximal-coordinate impulse joints.
     ImpulseJoints,
+    /// offload-twin's own reduced-coordinate engine ([`crate::reduced`]), the
+    /// default: joints exact, one sparse mass-matrix factorisation per step, floor
+    /// contacts and joint limits by projected Gauss–Seidel; about 4× the speed of
+    /// impulse joints (docs/simulation.md). Not rapier.
+    #[default]
+    Reduced,
 }
 
 /// Parameters of the simulated world.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WorldParams {
-    /// Articulation kind, default impulse joints.
+    /// Articulation kind, default the reduced engine.
     pub articulation: ArticulationKind,
     /// Physics step (s), default 0.002 (the prototype's); (0, 0.02].
     pub dt_s: f64,
@@ -102,6 +111,8 @@ pub struct WorldParams {
     pub stabilization_iterations: usize,
     /// Actuators.
     pub actuator: ActuatorParams,
+    /// Contact and limit solver of the `reduced` articulation (ignored by rapier's).
+    pub contact: ContactSolverParams,
 }
 
 impl Default for WorldParams {
@@ -116,6 +127,7 @@ impl Default for WorldParams {
             solver_iterations: 4,
             stabilization_iterations: 2,
             actuator: ActuatorParams::default(),
+            contact: ContactSolverParams::default(),
         }
     }
 }
@@ -137,6 +149,8 @@ pub struct FootContact {
 enum JointHandle {
     Impulse(ImpulseJointHandle),
     Multibody(MultibodyJointHandle),
+    /// A joint of the reduced engine (no rapier object).
+    Reduced,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -174,11 +188,16 @@ fn p2i(p: &Pose) -> Isometry3<f64> {
     )
 }
 
-/// The rapier world with one robot: pipeline, sets, floor, actuators.
+/// The simulated world with one robot: the engine (rapier's pipeline and sets, or
+/// the reduced engine), the floor, the actuators.
 pub struct RobotWorld {
     /// The rapier world. Private: only [`Self::step`] moves the bodies, so the
-    /// joint state cached after each step stays true.
+    /// joint state cached after each step stays true. Empty with the reduced engine.
     physics: PhysicsWorld,
+    /// The reduced engine, for [`ArticulationKind::Reduced`].
+    reduced: Option<Box<ReducedArticulation>>,
+    /// Per-step drive buffer of the reduced engine.
+    drives: Vec<JointDrive>,
     model: RobotModel,
     params: WorldParams,
     bodies: Vec<RigidBodyHandle>,
@@ -253,6 +272,9 @@ impl RobotWorld {
             return Err(WorldError::Massless(l.name.clone()));
         }
         let poses = model.link_poses(q0_rad)?;
+        if params.articulation == ArticulationKind::Reduced {
+            return Self::new_reduced(model, params, world_from_base, q0_rad);
+        }
         let mut physics = PhysicsWorld::new();
         physics.gravity = v2g(&Vector3::from(params.gravity_mps2));
         physics.integration_parameters.dt = params.dt_s;
@@ -395,6 +417,8 @@ impl RobotWorld {
                             ))
                         })?,
                 ),
+                // built by `new_reduced`, never here
+                ArticulationKind::Reduced => JointHandle::Reduced,
             };
             joints.push(SimJoint {
                 handle,
@@ -449,6 +473,8 @@ impl RobotWorld {
         let n = joints.len();
         let mut world = Self {
             physics,
+            reduced: None,
+            drives: Vec::new(),
             model,
             params,
             bodies,
@@ -467,6 +493,86 @@ impl RobotWorld {
         world.physics.integration_parameters.dt = params.dt_s;
         world.refresh_joint_state();
         Ok(world)
+    }
+
+    /// The reduced-engine world (no rapier objects; `physics` stays empty).
+    fn new_reduced(
+        model: RobotModel,
+        params: WorldParams,
+        world_from_base: Isometry3<f64>,
+        q0_rad: &[f64],
+    ) -> Result<Self, WorldError> {
+        params
+            .contact
+            .validate()
+            .map_err(|(name, value, allowed)| WorldError::OutOfRange {
+                name,
+                value,
+                allowed,
+            })?;
+        let engine = ReducedArticulation::new(
+            &model,
+            world_from_base,
+            q0_rad,
+            params.fixed_base,
+            params.floor,
+            params.friction,
+            params.actuator.armature_kgm2,
+            params.contact,
+        )?;
+        let joints: Vec<SimJoint> = model
+            .actuated_joints()
+            .map(|j| SimJoint {
+                handle: JointHandle::Reduced,
+                parent: j.parent,
+                child: j.child,
+                kind: j.kind,
+                link1_from_frame: j.parent_from_joint,
+                link2_from_frame: Isometry3::identity(),
+                effort: j.limits.effort,
+                axis_index: JointAxis::AngX,
+            })
+            .collect();
+        let feet = model
+            .leaf_links()
+            .into_iter()
+            .map(|l| (l, Vec::new()))
+            .collect();
+        let n = joints.len();
+        let mut world = Self {
+            physics: PhysicsWorld::new(),
+            reduced: Some(Box::new(engine)),
+            drives: vec![JointDrive::default(); n],
+            model,
+            params,
+            bodies: Vec::new(),
+            joints,
+            feet,
+            floor: None,
+            command: JointCommand::new(q0_rad.to_vec(), vec![0.0; n]),
+            torque_nm: vec![0.0; n],
+            friction_nm: vec![0.0; n],
+            external: Vec::new(),
+            step_count: 0,
+            q_rad: vec![0.0; n],
+            qd_radps: vec![0.0; n],
+            physics_wall_s: 0.0,
+        };
+        world.refresh_joint_state();
+        Ok(world)
+    }
+
+    /// The reduced engine, when this world runs it (tests: energy and momentum).
+    pub fn reduced(&mut self) -> Option<&mut ReducedArticulation> {
+        self.reduced.as_deref_mut()
+    }
+
+    /// Pose of link `link` in the world.
+    fn link_pose(&self, link: usize) -> Isometry3<f64> {
+        match &self.reduced {
+            Some(r) => r.world_from_links()[link],
+            None => p2i(self.body(link).position()),
+        }
     }
 
     /// The simulated (merged) model: link indices of every per-link output refer to it.
@@ -500,7 +606,8 @@ impl RobotWorld {
         Vector3::from(self.params.gravity_mps2)
     }
 
-    /// The rapier body of link `link` (merged-model index).
+    /// The rapier body of link `link` (merged-model index); None with the reduced
+    /// engine.
     pub fn body_handle(&self, link: usize) -> Option<RigidBodyHandle> {
         self.bodies.get(link).copied()
     }
@@ -516,6 +623,9 @@ impl RobotWorld {
 
     /// Pose of every link (`world_from_link`), merged-model order.
     pub fn world_from_links(&self) -> Vec<Isometry3<f64>> {
+        if let Some(r) = &self.reduced {
+            return r.world_from_links().to_vec();
+        }
         (0..self.bodies.len())
             .map(|i| p2i(self.body(i).position()))
             .collect()
@@ -523,7 +633,7 @@ impl RobotWorld {
 
     /// Base pose `world_from_base`.
     pub fn world_from_base(&self) -> Isometry3<f64> {
-        p2i(self.body(0).position())
+        self.link_pose(0)
     }
 
     /// (velocity of the centre of mass (m/s), angular velocity (rad/s)) of link `link`
@@ -556,6 +666,11 @@ impl RobotWorld {
     }
 
     fn link_point_velocity(&self, link: usize, point_world_m: &Vector3<f64>) -> Vector3<f64> {
+        if let Some(r) = &self.reduced {
+            let (w, v_origin) = r.link_twist(link);
+            let origin = r.world_from_links()[link].translation.vector;
+            return v_origin + w.cross(&(point_world_m - origin));
+        }
         let (v, w) = self.link_velocity(link);
         let com = g2v(self.body(link).center_of_mass());
         v + w.cross(&(point_world_m - com))
@@ -564,6 +679,10 @@ impl RobotWorld {
     /// Base twist in the world frame: (linear velocity of the base-frame origin (m/s),
     /// angular velocity (rad/s)).
     pub fn base_twist(&self) -> (Vector3<f64>, Vector3<f64>) {
+        if let Some(r) = &self.reduced {
+            let (w, v) = r.link_twist(0);
+            return (v, w);
+        }
         let origin = g2v(self.body(0).position().translation);
         (
             self.link_point_velocity(0, &origin),
@@ -579,7 +698,7 @@ impl RobotWorld {
     /// Pose of the named model frame (e.g. `rope_attachment`) in the world.
     pub fn world_from_frame(&self, name: &str) -> Option<Isometry3<f64>> {
         let f = self.model.frame(name)?;
-        Some(p2i(self.body(f.link).position()) * f.link_from_frame)
+        Some(self.link_pose(f.link) * f.link_from_frame)
     }
 
     fn joint_frames(&self, j: &SimJoint) -> (Isometry3<f64>, Isometry3<f64>) {
@@ -615,6 +734,11 @@ impl RobotWorld {
 
     /// Recompute the cached joint state from the bodies (after anything moves them).
     fn refresh_joint_state(&mut self) {
+        if let Some(r) = &self.reduced {
+            self.q_rad.copy_from_slice(r.q());
+            self.qd_radps.copy_from_slice(r.qd());
+            return;
+        }
         for k in 0..self.joints.len() {
             let (q, qd) = self.joint_state(&self.joints[k]);
             self.q_rad[k] = q;
@@ -663,7 +787,7 @@ impl RobotWorld {
         point_world_m: Vector3<f64>,
         force_world_n: Vector3<f64>,
     ) -> Result<(), WorldError> {
-        if link >= self.bodies.len() {
+        if link >= self.model.links.len() {
             return Err(WorldError::NoLink(link));
         }
         self.external.push((link, point_world_m, force_world_n));
@@ -692,6 +816,9 @@ impl RobotWorld {
 
     /// Advance one step of `dt_s`: actuators, friction, external forces, physics.
     pub fn step(&mut self) -> Result<(), WorldError> {
+        if self.reduced.is_some() {
+            return self.step_reduced();
+        }
         let act = self.params.actuator;
         for &h in &self.bodies {
             if let Some(b) = self.physics.bodies.get_mut(h) {
@@ -751,6 +878,7 @@ impl RobotWorld {
                                 }
                             }
                         }
+                        JointHandle::Reduced => {}
                     }
                 }
             }
@@ -817,6 +945,88 @@ impl RobotWorld {
         Ok(())
     }
 
+    /// [`Self::step`] with the reduced engine: the same actuator and friction laws,
+    /// handed to the engine as explicit forces and implicit spring-dampers.
+    fn step_reduced(&mut self) -> Result<(), WorldError> {
+        let act = self.params.actuator;
+        let gravity = self.gravity();
+        for k in 0..self.joints.len() {
+            let j = self.joints[k];
+            let (q, qd) = (self.q_rad[k], self.qd_radps[k]);
+            let qt = self.command.q_target_rad[k];
+            let ff = self.command.tau_ff_nm[k];
+            let (kp, kd) = self.command.gains(k, &act);
+            let fr = friction_torque_nm(
+                qd,
+                act.coulomb_friction_nm,
+                act.viscous_friction_nms_per_rad,
+                act.coulomb_smoothing_radps,
+            );
+            self.friction_nm[k] = fr;
+            self.drives[k] = match act.model {
+                ActuatorModel::Explicit => {
+                    let tau = pd_torque_nm(kp, kd, qt, q, qd, ff, j.effort);
+                    self.torque_nm[k] = tau;
+                    JointDrive {
+                        explicit_nm: fr + tau,
+                        ..JointDrive::default()
+                    }
+                }
+                ActuatorModel::Implicit => {
+                    // as rapier's motor: the feed-forward folds into the target
+                    let (target, rest_ff) = if kp > 0.0 {
+                        (qt + ff / kp, 0.0)
+                    } else {
+                        (qt, ff)
+                    };
+                    JointDrive {
+                        explicit_nm: fr + rest_ff,
+                        kp,
+                        kd,
+                        target,
+                        effort: if j.effort.is_finite() {
+                            j.effort
+                        } else {
+                            f64::INFINITY
+                        },
+                    }
+                }
+            };
+        }
+        let external = std::mem::take(&mut self.external);
+        let start = std::time::Instant::now();
+        let Some(engine) = self.reduced.as_deref_mut() else {
+            return Ok(());
+        };
+        engine.step(self.params.dt_s, &gravity, &self.drives, &external)?;
+        self.physics_wall_s += start.elapsed().as_secs_f64();
+        self.external = external;
+        self.external.clear();
+        self.step_count += 1;
+        if act.model == ActuatorModel::Implicit {
+            if let Some(engine) = self.reduced.as_deref() {
+                for k in 0..self.joints.len() {
+                    let (kp, _) = self.command.gains(k, &act);
+                    let rest_ff = if kp > 0.0 {
+                        0.0
+                    } else {
+                        self.command.tau_ff_nm[k]
+                    };
+                    self.torque_nm[k] = engine.implicit_torques()[k] + rest_ff;
+                }
+            }
+        }
+        self.refresh_joint_state();
+        if let Some(l) = self.reduced.as_deref().and_then(|r| r.non_finite_link()) {
+            return Err(WorldError::Unstable {
+                step: self.step_count,
+                time_s: self.time_s(),
+                link: self.model.links[l].name.clone(),
+            });
+        }
+        Ok(())
+    }
+
     fn apply_joint_effort(&mut self, j: &SimJoint, effort: f64) {
         if effort == 0.0 {
             return;
@@ -848,6 +1058,26 @@ impl RobotWorld {
     /// Contact state of each foot (leaf link) with the floor, from the solver's last
     /// normal and friction impulses divided by dt.
     pub fn foot_contacts(&self) -> Vec<FootContact> {
+        if let Some(r) = &self.reduced {
+            return self
+                .feet
+                .iter()
+                .map(|(link, _)| {
+                    let c = r.contacts()[*link];
+                    let in_contact = c.normal_impulse_ns > 0.0;
+                    FootContact {
+                        link: *link,
+                        in_contact,
+                        force_world_n: c.force_world_n.into(),
+                        point_world_m: if in_contact {
+                            c.point_world_m.into()
+                        } else {
+                            r.world_from_links()[*link].translation.vector.into()
+                        },
+                    }
+                })
+                .collect();
+        }
         let dt = self.params.dt_s;
         let mut out = Vec::with_capacity(self.feet.len());
         for (link, colliders) in &self.feet {

@@ -16,6 +16,7 @@ pub mod gravity_comp;
 pub mod magnecko;
 pub mod model;
 pub mod power;
+pub mod reduced;
 pub mod statics;
 pub mod urdf;
 

@@ -111,3 +111,12 @@ fn multibody_pendulum_period_matches_closed_form_within_half_a_percent() {
         "T = {t}, expected {expected}"
     );
 }
+
+#[test]
+fn reduced_pendulum_period_matches_closed_form_within_half_a_percent() {
+    let (t, expected) = measured_period(ArticulationKind::Reduced);
+    assert!(
+        ((t - expected) / expected).abs() < 0.005,
+        "T = {t}, expected {expected}"
+    );
+}

@@ -79,23 +79,25 @@ fn check(kind: ArticulationKind, model_kind: ActuatorModel, check_law: bool) {
 }
 
 #[test]
-fn per_joint_gains_explicit_both_articulations() {
+fn per_joint_gains_explicit_every_articulation() {
     check(
         ArticulationKind::ImpulseJoints,
         ActuatorModel::Explicit,
         true,
     );
     check(ArticulationKind::Multibody, ActuatorModel::Explicit, true);
+    check(ArticulationKind::Reduced, ActuatorModel::Explicit, true);
 }
 
 #[test]
-fn per_joint_gains_implicit_both_articulations() {
+fn per_joint_gains_implicit_every_articulation() {
     check(
         ArticulationKind::ImpulseJoints,
         ActuatorModel::Implicit,
         false,
     );
     check(ArticulationKind::Multibody, ActuatorModel::Implicit, true);
+    check(ArticulationKind::Reduced, ActuatorModel::Implicit, true);
 }
 
 #[test]

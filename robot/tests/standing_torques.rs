@@ -110,3 +110,15 @@ fn multibody_explicit_earth_and_moon() {
     check(ArticulationKind::Multibody, ActuatorModel::Explicit, 9.81);
     check(ArticulationKind::Multibody, ActuatorModel::Explicit, 1.62);
 }
+
+#[test]
+fn reduced_implicit_earth_and_moon() {
+    check(ArticulationKind::Reduced, ActuatorModel::Implicit, 9.81);
+    check(ArticulationKind::Reduced, ActuatorModel::Implicit, 1.62);
+}
+
+#[test]
+fn reduced_explicit_earth_and_moon() {
+    check(ArticulationKind::Reduced, ActuatorModel::Explicit, 9.81);
+    check(ArticulationKind::Reduced, ActuatorModel::Explicit, 1.62);
+}

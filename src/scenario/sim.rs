@@ -21,12 +21,18 @@ pub enum Articulation {
     /// A reduced-coordinate multibody: joints hold exactly. About 4x slower
     /// than impulse joints (docs/robot-models.md).
     Multibody,
-    /// Rigid bodies tied by impulse joints: joints are constraints solved
-    /// with the contacts, and may drift slightly. The default: it passes the
-    /// same standing-torque fidelity tests as the multibody (within 1 %) at
-    /// about 4x the speed (docs/robot-models.md).
-    #[default]
+    /// Rigid bodies tied by rapier's impulse joints: joints are constraints
+    /// solved with the contacts, and may drift slightly. It passes the same
+    /// standing-torque fidelity tests as the multibody (within 1 %) at about 4x
+    /// its speed (docs/robot-models.md).
     Impulse,
+    /// offload-twin's own reduced-coordinate engine (`robot::reduced`), the
+    /// default: joints exact, one sparse mass-matrix factorisation per step,
+    /// floor contacts and joint limits by projected Gauss–Seidel; about 4x the
+    /// speed of `impulse` (docs/simulation.md). Not rapier; `solver_substeps` and
+    /// `stabilization_iterations` do not apply to it.
+    #[default]
+    Reduced,
 }
 
 /// `[sim]`: stepping of the run.
@@ -41,7 +47,7 @@ pub struct SimParams {
     /// Seed of every random draw in the run (noise, initial perturbations).
     /// Default 0. The same scenario and seed give the same run.
     pub seed: u64,
-    /// Joint model. Default `impulse`.
+    /// Joint model. Default `reduced`.
     pub articulation: Articulation,
     /// rapier substeps per physics step (its `num_solver_iterations`: each is one
     /// TGS-soft substep of `dt_s / n`). Default 4 (rapier's default); 1..=16.
@@ -58,7 +64,7 @@ impl Default for SimParams {
             dt_s: 0.002,
             duration_s: 15.0,
             seed: 0,
-            articulation: Articulation::Impulse,
+            articulation: Articulation::Reduced,
             solver_substeps: 4,
             stabilization_iterations: 2,
         }

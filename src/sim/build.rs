@@ -262,6 +262,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
         articulation: match scenario.sim.articulation {
             Articulation::Multibody => ArticulationKind::Multibody,
             Articulation::Impulse => ArticulationKind::ImpulseJoints,
+            Articulation::Reduced => ArticulationKind::Reduced,
         },
         dt_s: scenario.sim.dt_s,
         solver_iterations: scenario.sim.solver_substeps,
