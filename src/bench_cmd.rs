@@ -21,7 +21,7 @@ use std::process::ExitCode;
 
 use serde::Serialize;
 
-use crate::scenario::{OverrideArgs, Scenario};
+use crate::scenario::{Articulation, OverrideArgs, Scenario};
 use crate::sim::metrics::WallTimeSplit;
 use crate::sim::{self, RecordTarget, RunOptions, SimError, Summary};
 
@@ -56,7 +56,7 @@ pub struct BenchStats {
     pub real_time_factor_range: [f64; 2],
     /// Simulated time per run, s.
     pub simulated_s: f64,
-    /// Share of the repeats' total wall-clock time spent in rapier, the rig,
+    /// Share of the repeats' total wall-clock time spent in the robot's engine, the rig,
     /// the controller and everything else (sums to 1).
     pub time_fractions: WallTimeSplit,
     /// Every repeat, in the order run.
@@ -133,7 +133,10 @@ pub struct BenchResult {
     pub controller: String,
     /// Physics step, s.
     pub dt_s: f64,
-    /// rapier substeps per physics step.
+    /// The robot's engine: `reduced`, `impulse` or `multibody` (`sim.articulation`).
+    pub articulation: String,
+    /// rapier substeps per physics step (rapier's engines only; ignored by
+    /// `reduced`).
     pub solver_substeps: usize,
     /// Timed runs of each kind.
     pub repeat: u32,
@@ -223,12 +226,22 @@ pub fn bench(args: &BenchArgs) -> anyhow::Result<BenchResult> {
         scenario: scenario.name.clone(),
         controller: summary.controller,
         dt_s: scenario.sim.dt_s,
+        articulation: articulation_name(scenario.sim.articulation).to_owned(),
         solver_substeps: scenario.sim.solver_substeps,
         repeat: args.repeat,
         recording_overhead: 1.0 - recorded.real_time_factor / plain.real_time_factor,
         plain,
         recorded,
     })
+}
+
+/// The scenario-file spelling of an articulation.
+fn articulation_name(a: Articulation) -> &'static str {
+    match a {
+        Articulation::Reduced => "reduced",
+        Articulation::Impulse => "impulse",
+        Articulation::Multibody => "multibody",
+    }
 }
 
 /// Simulated seconds of the untimed warm-up run (at most the run's own length).
@@ -247,9 +260,14 @@ pub fn run(args: &BenchArgs) -> ExitCode {
                     }
                 }
             } else {
+                let engine = if r.articulation == "reduced" {
+                    "reduced engine".to_owned()
+                } else {
+                    format!("rapier {}, {} substeps", r.articulation, r.solver_substeps)
+                };
                 println!(
-                    "bench: {} ({}), dt = {} s, {} solver substeps, one thread; median of {} runs after a warm-up",
-                    r.scenario, r.controller, r.dt_s, r.solver_substeps, r.repeat
+                    "bench: {} ({}), dt = {} s, {engine}, one thread; median of {} runs after a warm-up",
+                    r.scenario, r.controller, r.dt_s, r.repeat
                 );
                 for (name, s) in [("plain", &r.plain), ("recorded", &r.recorded)] {
                     println!(
@@ -269,7 +287,7 @@ pub fn run(args: &BenchArgs) -> ExitCode {
                 for (name, s) in [("plain", &r.plain), ("recorded", &r.recorded)] {
                     let f = &s.time_fractions;
                     println!(
-                        "  time in ({name}): rapier {:.0} %, rig {:.0} %, controller {:.0} %, other {:.0} %",
+                        "  time in ({name}): robot physics {:.0} %, rig {:.0} %, controller {:.0} %, other {:.0} %",
                         100.0 * f.physics_s,
                         100.0 * f.rig_s,
                         100.0 * f.controller_s,

@@ -327,6 +327,13 @@ pub struct ReducedArticulation {
     tau_implicit: Vec<f64>,
     /// Gauss–Seidel sweeps of the last step's constraint solve.
     sweeps: usize,
+    acc: Vec<Spatial>,
+    force: Vec<Spatial>,
+    composite: Vec<SpatialInertia>,
+    inv_d: Vec<f64>,
+    w0: Vec<f64>,
+    w: Vec<f64>,
+    du: Vec<f64>,
 }
 
 /// Errors of the reduced engine.
@@ -488,6 +495,13 @@ impl ReducedArticulation {
             drives: vec![JointDrive::default(); nj],
             tau_implicit: vec![0.0; nj],
             sweeps: 0,
+            acc: vec![Spatial::ZERO; nb],
+            force: vec![Spatial::ZERO; nb],
+            composite: vec![SpatialInertia::ZERO; nb],
+            inv_d: vec![0.0; n],
+            w0: Vec::new(),
+            w: Vec::new(),
+            du: vec![0.0; n],
         };
         s.kinematics();
         Ok(s)
@@ -702,8 +716,8 @@ impl ReducedArticulation {
         external: &[(usize, Vector3<f64>, Vector3<f64>)],
     ) {
         let nb = self.bodies.len();
-        let mut acc = vec![Spatial::ZERO; nb];
-        let mut force = vec![Spatial::ZERO; nb];
+        let mut acc = std::mem::take(&mut self.acc);
+        let mut force = std::mem::take(&mut self.force);
         // gravity as a fictitious upward acceleration of the base (RBDA §5.3)
         let mut a0 = Spatial {
             ang: Vector3::zeros(),
@@ -746,12 +760,15 @@ impl ReducedArticulation {
         for d in 0..self.base_dofs {
             self.bias[d] = self.motion[d].dot(force[0]);
         }
+        self.acc = acc;
+        self.force = force;
     }
 
     /// Mass matrix into `self.h` (CRBA), dense row-major, both triangles.
     fn mass_matrix(&mut self) {
         let n = self.n;
-        let mut composite = self.inertia.clone();
+        let mut composite = std::mem::take(&mut self.composite);
+        composite.copy_from_slice(&self.inertia);
         for &l in self.order[1..].iter().rev() {
             if let Some(p) = self.bodies[l].parent {
                 let c = composite[l];
@@ -771,6 +788,7 @@ impl ReducedArticulation {
                 d = self.dof_parent[p];
             }
         }
+        self.composite = composite;
     }
 
     /// H = Lᵀ D L in place in `h_factor` (RBDA Table 6.3): afterwards the diagonal
@@ -1107,19 +1125,23 @@ impl ReducedArticulation {
             self.solve_lt(&mut z[r * n..(r + 1) * n]);
         }
         self.delassus.resize(rows * rows, 0.0);
+        for k in 0..n {
+            self.inv_d[k] = 1.0 / self.h_factor[k * n + k];
+        }
         for r in 0..rows {
             for s in r..rows {
                 let mut acc = 0.0;
                 for k in 0..n {
-                    acc += z[r * n + k] * z[s * n + k] / self.h_factor[k * n + k];
+                    acc += z[r * n + k] * z[s * n + k] * self.inv_d[k];
                 }
                 self.delassus[r * rows + s] = acc;
                 self.delassus[s * rows + r] = acc;
             }
         }
-        let mut w0 = vec![0.0; rows];
+        let mut w0 = std::mem::take(&mut self.w0);
+        w0.clear();
         for r in 0..rows {
-            w0[r] = (0..n).map(|k| jac[r * n + k] * self.u_free[k]).sum();
+            w0.push((0..n).map(|k| jac[r * n + k] * self.u_free[k]).sum());
         }
         // warm start
         self.lambda.clear();
@@ -1138,7 +1160,9 @@ impl ReducedArticulation {
             }
         }
         let a_mat = &self.delassus;
-        let mut w = w0.clone();
+        let mut w = std::mem::take(&mut self.w);
+        w.clear();
+        w.extend_from_slice(&w0);
         for r in 0..rows {
             for s in 0..rows {
                 w[r] += a_mat[r * rows + s] * self.lambda[s];
@@ -1235,7 +1259,8 @@ impl ReducedArticulation {
             }
         }
         // u⁺ = u* + H⁻¹ Jᵀ λ = u* + L⁻¹ D⁻¹ (Σ_r Z_r λ_r)
-        let mut du = vec![0.0; n];
+        let mut du = std::mem::take(&mut self.du);
+        du.iter_mut().for_each(|x| *x = 0.0);
         for r in 0..rows {
             let l = self.lambda[r];
             if l != 0.0 {
@@ -1248,6 +1273,9 @@ impl ReducedArticulation {
         for k in 0..n {
             self.u_free[k] += du[k];
         }
+        self.du = du;
+        self.w0 = w0;
+        self.w = w;
         // outputs and warm-start memory
         self.warm.clear();
         for ci in 0..nc {
