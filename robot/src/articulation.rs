@@ -830,17 +830,15 @@ impl RobotWorld {
         // not move bodies before the step)
         for k in 0..self.joints.len() {
             let j = self.joints[k];
-            let (q, qd) = (self.q_rad[k], self.qd_radps[k]);
-            let qt = self.command.q_target_rad[k];
-            let ff = self.command.tau_ff_nm[k];
-            let (kp, kd) = self.command.gains(k, &act);
-            let fr = friction_torque_nm(
+            let JointLaw {
+                q,
                 qd,
-                act.coulomb_friction_nm,
-                act.viscous_friction_nms_per_rad,
-                act.coulomb_smoothing_radps,
-            );
-            self.friction_nm[k] = fr;
+                qt,
+                ff,
+                kp,
+                kd,
+                friction_nm: fr,
+            } = self.joint_law(k);
             let mut explicit = fr;
             match act.model {
                 ActuatorModel::Explicit => {
@@ -945,6 +943,31 @@ impl RobotWorld {
         Ok(())
     }
 
+    /// Joint `k`'s state (cached at the end of the last step: forces do not move
+    /// bodies before the step), command, gains and friction torque, which is also
+    /// stored for [`Self::joint_friction_torques`].
+    fn joint_law(&mut self, k: usize) -> JointLaw {
+        let act = self.params.actuator;
+        let qd = self.qd_radps[k];
+        let (kp, kd) = self.command.gains(k, &act);
+        let friction_nm = friction_torque_nm(
+            qd,
+            act.coulomb_friction_nm,
+            act.viscous_friction_nms_per_rad,
+            act.coulomb_smoothing_radps,
+        );
+        self.friction_nm[k] = friction_nm;
+        JointLaw {
+            q: self.q_rad[k],
+            qd,
+            qt: self.command.q_target_rad[k],
+            ff: self.command.tau_ff_nm[k],
+            kp,
+            kd,
+            friction_nm,
+        }
+    }
+
     /// [`Self::step`] with the reduced engine: the same actuator and friction laws,
     /// handed to the engine as explicit forces and implicit spring-dampers.
     fn step_reduced(&mut self) -> Result<(), WorldError> {
@@ -952,17 +975,15 @@ impl RobotWorld {
         let gravity = self.gravity();
         for k in 0..self.joints.len() {
             let j = self.joints[k];
-            let (q, qd) = (self.q_rad[k], self.qd_radps[k]);
-            let qt = self.command.q_target_rad[k];
-            let ff = self.command.tau_ff_nm[k];
-            let (kp, kd) = self.command.gains(k, &act);
-            let fr = friction_torque_nm(
+            let JointLaw {
+                q,
                 qd,
-                act.coulomb_friction_nm,
-                act.viscous_friction_nms_per_rad,
-                act.coulomb_smoothing_radps,
-            );
-            self.friction_nm[k] = fr;
+                qt,
+                ff,
+                kp,
+                kd,
+                friction_nm: fr,
+            } = self.joint_law(k);
             self.drives[k] = match act.model {
                 ActuatorModel::Explicit => {
                     let tau = pd_torque_nm(kp, kd, qt, q, qd, ff, j.effort);
@@ -1134,6 +1155,17 @@ impl RobotWorld {
         }
         out
     }
+}
+
+/// One joint's inputs to the actuator law in a step.
+struct JointLaw {
+    q: f64,
+    qd: f64,
+    qt: f64,
+    ff: f64,
+    kp: f64,
+    kd: f64,
+    friction_nm: f64,
 }
 
 fn glam_mat(m: &nalgebra::Matrix3<f64>) -> rapier3d_f64::math::Matrix {

@@ -36,8 +36,8 @@ fn com(w: &RobotWorld) -> (Vector3<f64>, f64) {
     (mc / m, m)
 }
 
-fn floating(gravity: f64, actuator: ActuatorParams, dt_s: f64) -> RobotWorld {
-    let m = magnecko::model();
+/// `m` floating 2 m up (no floor), base and joints spinning.
+fn floating_model(m: &RobotModel, gravity: f64, actuator: ActuatorParams, dt_s: f64) -> RobotWorld {
     let params = WorldParams {
         articulation: ArticulationKind::Reduced,
         floor: false,
@@ -47,7 +47,7 @@ fn floating(gravity: f64, actuator: ActuatorParams, dt_s: f64) -> RobotWorld {
         ..WorldParams::default()
     };
     let mut w = RobotWorld::new(
-        &m,
+        m,
         params,
         Isometry3::translation(0.3, -0.2, 2.0),
         &m.default_q,
@@ -61,6 +61,10 @@ fn floating(gravity: f64, actuator: ActuatorParams, dt_s: f64) -> RobotWorld {
         &qd,
     );
     w
+}
+
+fn floating(gravity: f64, actuator: ActuatorParams, dt_s: f64) -> RobotWorld {
+    floating_model(&magnecko::model(), gravity, actuator, dt_s)
 }
 
 #[test]
@@ -125,28 +129,7 @@ fn kinetic_energy_drift(dt_s: f64) -> f64 {
         j.limits.lower = None;
         j.limits.upper = None;
     }
-    let params = WorldParams {
-        articulation: ArticulationKind::Reduced,
-        floor: false,
-        dt_s,
-        gravity_mps2: [0.0; 3],
-        actuator: limp_actuator(),
-        ..WorldParams::default()
-    };
-    let mut w = RobotWorld::new(
-        &m,
-        params,
-        Isometry3::translation(0.3, -0.2, 2.0),
-        &m.default_q,
-    )
-    .unwrap();
-    let n = m.default_q.len();
-    let qd: Vec<f64> = (0..n).map(|k| 2.0 * ((k as f64) * 1.7).sin()).collect();
-    w.reduced().unwrap().set_velocity(
-        Vector3::new(0.2, -0.1, 0.05),
-        Vector3::new(0.3, 0.5, -0.4),
-        &qd,
-    );
+    let mut w = floating_model(&m, 0.0, limp_actuator(), dt_s);
     let e0 = w.reduced().unwrap().kinetic_energy_j();
     assert!(e0 > 0.5, "a trivial start: {e0} J");
     let q0 = w.joint_positions();
