@@ -9,10 +9,13 @@
 //! recorded alternating so that a slow patch of a noisy machine hits both.
 //! Each kind reports the median of its repeats, with the fastest and slowest:
 //! physics steps per wall-clock second and the real-time factor (simulated /
-//! wall time) of the stepping loop. The recording overhead is
-//! 1 − rtf_recorded / rtf_plain of the medians. rerun encodes and writes on
-//! its own threads, so on a machine with a free core part of the recording's
-//! cost is not on the stepping loop's clock. A run that blows up is timed up
+//! wall time), end to end: building the simulation, stepping, and writing and
+//! closing the recording, which is where a short run's recording is encoded and
+//! written (the recorder sends its buffers every 1000 control steps, 20 s, and
+//! at the end). The stepping loop's own figure (`summary.json`'s) is shown
+//! beside it. The recording overhead is 1 − rtf_recorded / rtf_plain of the
+//! end-to-end medians. rerun encodes and writes on its own threads, so on a
+//! machine with a free core part of the recording's cost overlaps the loop. A run that blows up is timed up
 //! to the blow-up and says so. A benchmark, not a test: nothing here asserts a
 //! speed.
 
@@ -48,12 +51,16 @@ pub struct BenchArgs {
 /// The repeats of one kind of run.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchStats {
-    /// Physics steps per wall-clock second, median of the repeats.
+    /// Physics steps per wall-clock second, end to end (building the simulation,
+    /// stepping, writing and closing the recording), median of the repeats.
     pub steps_per_s: f64,
-    /// Simulated seconds per wall-clock second, median of the repeats.
+    /// Simulated seconds per wall-clock second, end to end, median of the repeats.
     pub real_time_factor: f64,
-    /// Slowest and fastest real-time factor of the repeats.
+    /// Slowest and fastest end-to-end real-time factor of the repeats.
     pub real_time_factor_range: [f64; 2],
+    /// Simulated seconds per wall-clock second of the stepping loop alone (the
+    /// run's `summary.json` figure: no set-up, no closing of the recording), median.
+    pub loop_real_time_factor: f64,
     /// Simulated time per run, s.
     pub simulated_s: f64,
     /// Share of the repeats' total wall-clock time spent in the robot's engine, the rig,
@@ -96,6 +103,7 @@ impl BenchStats {
             },
             steps_per_s: median(|r| r.steps_per_s),
             real_time_factor: median(|r| r.real_time_factor),
+            loop_real_time_factor: median(|r| r.loop_real_time_factor),
             real_time_factor_range: [
                 rtf.iter().copied().fold(f64::INFINITY, f64::min),
                 rtf.iter().copied().fold(f64::NEG_INFINITY, f64::max),
@@ -110,14 +118,19 @@ impl BenchStats {
 /// One timed run.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchRun {
-    /// Physics steps per wall-clock second.
+    /// Physics steps per wall-clock second, end to end.
     pub steps_per_s: f64,
-    /// Simulated seconds per wall-clock second.
+    /// Simulated seconds per wall-clock second, end to end.
     pub real_time_factor: f64,
+    /// Simulated seconds per wall-clock second of the stepping loop alone.
+    pub loop_real_time_factor: f64,
     /// Simulated time, s.
     pub simulated_s: f64,
-    /// Wall-clock time of the stepping loop, s.
+    /// Wall-clock time of the whole run, s: building the simulation, stepping,
+    /// and writing and closing the recording.
     pub wall_s: f64,
+    /// Wall-clock time of the stepping loop, s.
+    pub loop_wall_s: f64,
     /// Where that time went, s.
     pub wall_time_split_s: WallTimeSplit,
     /// Set when the run stopped early.
@@ -149,7 +162,10 @@ pub struct BenchResult {
 }
 
 fn timed(scenario: &Scenario, opts: &RunOptions) -> Result<(Summary, BenchRun), SimError> {
-    let summary = match sim::run_scenario(scenario, opts) {
+    let start = std::time::Instant::now();
+    let outcome = sim::run_scenario(scenario, opts);
+    let wall_s = start.elapsed().as_secs_f64();
+    let summary = match outcome {
         Ok(result) => result.summary,
         Err(SimError::BlowUp {
             partial: Some(partial),
@@ -157,11 +173,14 @@ fn timed(scenario: &Scenario, opts: &RunOptions) -> Result<(Summary, BenchRun), 
         }) => partial.summary,
         Err(e) => return Err(e),
     };
+    let per_s = |x: f64| if wall_s > 0.0 { x / wall_s } else { 0.0 };
     let run = BenchRun {
-        steps_per_s: summary.steps_per_s,
-        real_time_factor: summary.real_time_factor,
+        steps_per_s: per_s(summary.physics_steps as f64),
+        real_time_factor: per_s(summary.duration_s),
+        loop_real_time_factor: summary.real_time_factor,
         simulated_s: summary.duration_s,
-        wall_s: summary.wall_time_s,
+        wall_s,
+        loop_wall_s: summary.wall_time_s,
         wall_time_split_s: summary.wall_time_split_s,
         blow_up: summary
             .blow_up
@@ -271,11 +290,12 @@ pub fn run(args: &BenchArgs) -> ExitCode {
                 );
                 for (name, s) in [("plain", &r.plain), ("recorded", &r.recorded)] {
                     println!(
-                        "  {name:<9} {:>9.0} steps/s  {:>7.1}x real time  (range {:.1}–{:.1}x; {:.2} s simulated per run){}",
+                        "  {name:<9} {:>9.0} steps/s  {:>7.1}x real time  (range {:.1}–{:.1}x; loop alone {:.1}x; {:.2} s simulated per run){}",
                         s.steps_per_s,
                         s.real_time_factor,
                         s.real_time_factor_range[0],
                         s.real_time_factor_range[1],
+                        s.loop_real_time_factor,
                         s.simulated_s,
                         s.blow_up
                             .as_ref()

@@ -26,6 +26,7 @@ fn json_has_medians_ranges_and_each_repeat() {
     assert_eq!(v["repeat"], 3);
     assert_eq!(v["dt_s"], 0.002);
     assert_eq!(v["solver_substeps"], 4);
+    assert_eq!(v["articulation"], "reduced");
     for kind in ["plain", "recorded"] {
         let s = &v[kind];
         let runs = s["runs"].as_array().expect("runs");
@@ -50,6 +51,14 @@ fn json_has_medians_ranges_and_each_repeat() {
                 (sps * wall - 50.0).abs() < 1e-6 * sps.max(1.0),
                 "50 steps of 2 ms"
             );
+            // end to end contains the stepping loop
+            let loop_wall = r["loop_wall_s"].as_f64().unwrap();
+            assert!(
+                loop_wall > 0.0 && loop_wall <= wall,
+                "{loop_wall} vs {wall}"
+            );
+            let loop_rtf = r["loop_real_time_factor"].as_f64().unwrap();
+            assert!((loop_rtf * loop_wall - 0.1).abs() < 1e-6 * loop_rtf.max(1.0));
         }
         let f = &s["time_fractions"];
         let parts: Vec<f64> = ["physics_s", "rig_s", "controller_s", "other_s"]
@@ -58,7 +67,7 @@ fn json_has_medians_ranges_and_each_repeat() {
             .collect();
         assert!(parts.iter().all(|x| (0.0..=1.0).contains(x)), "{parts:?}");
         assert!((parts.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{parts:?}");
-        // the rig walk steps rapier and the rig: both take measurable time
+        // the rig walk steps the robot's engine and the rig: both take measurable time
         assert!(parts[0] > 0.0 && parts[1] > 0.0, "{parts:?}");
         rtf.sort_by(f64::total_cmp);
         assert_eq!(

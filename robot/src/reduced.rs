@@ -58,14 +58,17 @@ pub struct ContactSolverParams {
     pub slop_m: f64,
     /// Largest velocity of the penetration correction (m/s), default 0.5; > 0.
     pub max_correction_mps: f64,
-    /// Points closer to the floor than this (m) enter the contact problem as
-    /// speculative contacts (they may close the gap, not cross it), default 0.005;
-    /// ≥ 0.
+    /// A point enters the contact problem when its height after the step, at its
+    /// velocity at the step's start (descent only), is below this (m); one above
+    /// the floor enters as a speculative contact (it may close the gap, not cross
+    /// it). Default 0.001 (the gap a point descending at 0.5 m/s closes in one
+    /// 2 ms step); ≥ 0.
     pub margin_m: f64,
-    /// Gauss–Seidel sweeps at most, default 100; ≥ 1.
+    /// Gauss–Seidel sweeps at most, default 50; ≥ 1. (On the walk about 1 % of
+    /// the steps, with sliding feet, cycle instead of converging and stop here.)
     pub max_iterations: usize,
     /// A sweep whose largest constraint-velocity change is below this (m/s or
-    /// rad/s) ends the solve, default 1e-7; > 0.
+    /// rad/s) ends the solve, default 1e-6; > 0.
     pub tolerance_mps: f64,
 }
 
@@ -75,9 +78,9 @@ impl Default for ContactSolverParams {
             erp: 0.2,
             slop_m: 0.0005,
             max_correction_mps: 0.5,
-            margin_m: 0.005,
-            max_iterations: 100,
-            tolerance_mps: 1e-7,
+            margin_m: 0.001,
+            max_iterations: 50,
+            tolerance_mps: 1e-6,
         }
     }
 }
@@ -870,7 +873,7 @@ impl ReducedArticulation {
     }
 
     /// Contact candidates of every shape against the floor z = 0.
-    fn collect_contacts(&mut self) {
+    fn collect_contacts(&mut self, dt_s: f64) {
         self.contacts.clear();
         if !self.floor {
             return;
@@ -878,10 +881,15 @@ impl ReducedArticulation {
         let margin = self.contact.margin_m;
         for l in 0..self.bodies.len() {
             let pose = self.world_from_link[l];
+            let (w, v_origin) = self.link_twist[l];
+            let origin = pose.translation.vector;
             for (si, (link_from_shape, shape)) in self.bodies[l].shapes.iter().enumerate() {
                 let world_from_shape = pose * link_from_shape;
                 let mut push = |pi: usize, x: Vector3<f64>| {
-                    if x.z < margin {
+                    // the point's height after this step at its present velocity
+                    // (only a descent counts)
+                    let vz = v_origin.z + w.cross(&(x - origin)).z;
+                    if x.z + dt_s * vz.min(0.0) < margin {
                         self.contacts.push(Contact {
                             key: (l, si, pi),
                             body: l,
@@ -1047,7 +1055,7 @@ impl ReducedArticulation {
         self.rhs = a;
 
         // --- constraint rows ---
-        self.collect_contacts();
+        self.collect_contacts(dt_s);
         self.row_kind.clear();
         self.row_target.clear();
 
@@ -1216,7 +1224,11 @@ impl ReducedArticulation {
                     (-wf1 / a11.max(1e-300), -wf2 / a22.max(1e-300))
                 };
                 let bound = mu * self.lambda[r];
-                if (n1 * n1 + n2 * n2).sqrt() > bound {
+                if bound <= 0.0 {
+                    // no normal impulse (a speculative or separating point): no friction
+                    n1 = 0.0;
+                    n2 = 0.0;
+                } else if n1 * n1 + n2 * n2 > bound * bound {
                     // sliding: maximal dissipation, λ_t = −μλ_n ŵ_t with ŵ_t the
                     // direction of the slip it leaves, w_t = w_f + A_tt λ_t (a few
                     // fixed-point passes; a radial projection of the sticking solution

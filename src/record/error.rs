@@ -17,6 +17,10 @@ pub enum RecordError {
         source: rerun::RecordingStreamError,
     },
 
+    /// The thread sending the blueprint panicked.
+    #[error("the thread sending the recording's blueprint panicked")]
+    BlueprintThread,
+
     /// rerun refused to serialise or send data.
     #[error("rerun could not log the recording data: {0}")]
     Rerun(#[from] rerun::RecordingStreamError),

@@ -41,19 +41,32 @@ pub fn open_stream(
     application_id: &str,
     prefixes: &[&str],
 ) -> Result<RecordingStream, RecordError> {
+    open_stream_with(path, application_id, prefixes, true)
+}
+
+/// [`open_stream`], with the blueprint sent at once (`blueprint`) or not at all
+/// (the caller sends it, see [`Recorder::create`]).
+fn open_stream_with(
+    path: &Path,
+    application_id: &str,
+    prefixes: &[&str],
+    blueprint: bool,
+) -> Result<RecordingStream, RecordError> {
     for prefix in prefixes {
         validate_name("prefix", prefix)?;
     }
     let application_id = rerun::ApplicationId::try_new(application_id)
         .map_err(|_| RecordError::EmptyApplicationId)?;
-    RecordingStreamBuilder::new(application_id)
-        .enabled(true)
-        .with_blueprint(blueprint_for(prefixes))
-        .save(path)
-        .map_err(|source| RecordError::Create {
-            path: path.to_path_buf(),
-            source,
-        })
+    let builder = RecordingStreamBuilder::new(application_id).enabled(true);
+    let builder = if blueprint {
+        builder.with_blueprint(blueprint_for(prefixes))
+    } else {
+        builder
+    };
+    builder.save(path).map_err(|source| RecordError::Create {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Records one run under an entity-path prefix. See the module docs of
@@ -62,6 +75,9 @@ pub struct Recorder {
     stream: RecordingStream,
     /// Whether [`Recorder::finish`] finalises the file (true for [`Recorder::create`]).
     owns_stream: bool,
+    /// The thread sending the blueprint ([`Recorder::create`]), joined before the
+    /// file is finalised.
+    blueprint_sender: Option<std::thread::JoinHandle<Result<(), rerun::RecordingStreamError>>>,
     prefix: EntityPath,
     prefix_name: String,
     params: RecorderParams,
@@ -77,10 +93,26 @@ pub struct Recorder {
 impl Recorder {
     /// Creates `path` (an `.rrd` file) with a blueprint for this one run and
     /// returns a recorder logging under `prefix` (e.g. `"rig"`).
+    ///
+    /// The blueprint is serialised on its own thread (rerun builds it through an
+    /// in-memory recording of its own, ≈ 6 ms, a third of a short run's whole
+    /// recording cost), so that it overlaps the simulation; [`Recorder::finish`]
+    /// waits for it before completing the file. The viewer applies a blueprint
+    /// wherever it sits in the file.
     pub fn create(path: &Path, application_id: &str, prefix: &str) -> Result<Self, RecordError> {
-        let stream = open_stream(path, application_id, &[prefix])?;
-        let mut recorder = Self::with_stream(stream, prefix)?;
+        let stream = open_stream_with(path, application_id, &[prefix], false)?;
+        let mut recorder = Self::with_stream(stream.clone(), prefix)?;
         recorder.owns_stream = true;
+        let blueprint = blueprint_for(&[prefix]);
+        recorder.blueprint_sender = Some(std::thread::spawn(move || {
+            blueprint.send(
+                &stream,
+                rerun::blueprint::BlueprintActivation {
+                    make_active: true,
+                    make_default: true,
+                },
+            )
+        }));
         Ok(recorder)
     }
 
@@ -92,6 +124,7 @@ impl Recorder {
         let join = |tail: &str| prefix_path.join(&EntityPath::from(tail));
         let recorder = Self {
             owns_stream: false,
+            blueprint_sender: None,
             prefix_name: prefix.to_owned(),
             params: RecorderParams::default(),
             geometry_logged: false,
@@ -244,6 +277,9 @@ impl Recorder {
     /// a recorder from [`Recorder::create`], completes the file.
     pub fn finish(mut self) -> Result<(), RecordError> {
         self.flush()?;
+        if let Some(sender) = self.blueprint_sender.take() {
+            sender.join().map_err(|_| RecordError::BlueprintThread)??;
+        }
         self.stream.flush_blocking()?;
         if self.owns_stream {
             self.stream.finalize_deferred_sinks();
@@ -326,11 +362,17 @@ impl Recorder {
 
 impl Drop for Recorder {
     /// Sends whatever is still buffered, so that a run that stops early (an
-    /// error, a panic unwinding) keeps its last steps. Errors cannot be reported
-    /// here; call [`Recorder::finish`] to see them.
+    /// error, a panic unwinding) keeps its last steps, and waits for the blueprint
+    /// thread. Errors cannot be reported here; call [`Recorder::finish`] to see
+    /// them.
     fn drop(&mut self) {
         if self.steps_buffered > 0 {
             let _ = self.flush();
+        }
+        // the blueprint thread holds a clone of the stream: wait for it, so that
+        // the file is complete once the recorder (the last clone) is gone
+        if let Some(sender) = self.blueprint_sender.take() {
+            let _ = sender.join();
         }
     }
 }

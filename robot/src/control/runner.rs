@@ -669,7 +669,10 @@ mod tests {
         let err = l
             .step_control(|w, _| {
                 let p = w.world_from_base().translation.vector;
-                w.apply_external_force(0, p, Vector3::new(1e8, 0.0, 0.0))
+                // 3e4 N on 15 kg for the 20 ms control period: ≈ 40 m/s, past the
+                // 20 m/s limit (a far larger push, 1e8 N, overflows inside the
+                // engine within the period, which reports its own `Unstable` error)
+                w.apply_external_force(0, p, Vector3::new(3e4, 0.0, 0.0))
                     .map_err(RunnerError::from)
             })
             .unwrap_err();
