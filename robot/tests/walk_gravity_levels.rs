@@ -107,7 +107,7 @@ fn walks_at_0p4_mps_for_15_s_at_the_four_gravity_levels_on_impulse_joints() {
 }
 
 /// On the reduced engine (the default): the Moon, Mars and Earth. At 19.62 m/s²
-/// the controller misses the criterion there (mean error ≈ 0.07–0.09 m/s, also at
+/// the controller misses the criterion there (mean error ≈ 0.07–0.13 m/s, also at
 /// 0.5 ms; rapier's multibody is at its edge, ≈ 0.049): a known gap of the built-in
 /// controller's margin at 2 g, docs/controllers.md.
 #[test]
