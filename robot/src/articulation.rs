@@ -65,6 +65,9 @@ pub enum WorldError {
     /// The reduced engine refused the model or a step.
     #[error("reduced articulation: {0}")]
     Reduced(#[from] ReducedError),
+    /// The engine in use does not offer this.
+    #[error("not supported by this articulation: {0}")]
+    Unsupported(&'static str),
 }
 
 /// Which rapier articulation.
@@ -562,9 +565,28 @@ impl RobotWorld {
         Ok(world)
     }
 
-    /// The reduced engine, when this world runs it (tests: energy and momentum).
-    pub fn reduced(&mut self) -> Option<&mut ReducedArticulation> {
-        self.reduced.as_deref_mut()
+    /// The reduced engine, when this world runs it (its energy, momentum, solver
+    /// statistics).
+    pub fn reduced(&self) -> Option<&ReducedArticulation> {
+        self.reduced.as_deref()
+    }
+
+    /// Set the base twist (velocity of the base-frame origin, angular velocity,
+    /// world) and the joint velocities (model order) of the reduced engine's robot,
+    /// e.g. to start a momentum or energy check; the joint state readout follows.
+    /// rapier's engines: [`WorldError::Unsupported`].
+    pub fn set_velocity(
+        &mut self,
+        v_base_mps: Vector3<f64>,
+        w_base_radps: Vector3<f64>,
+        qd: &[f64],
+    ) -> Result<(), WorldError> {
+        let Some(engine) = self.reduced.as_deref_mut() else {
+            return Err(WorldError::Unsupported("set_velocity on rapier's engines"));
+        };
+        engine.set_velocity(v_base_mps, w_base_radps, qd)?;
+        self.refresh_joint_state();
+        Ok(())
     }
 
     /// Pose of link `link` in the world.

@@ -566,40 +566,72 @@ impl ReducedArticulation {
         })
     }
 
-    /// Set the generalized velocity directly: base (v of the origin, ω) and q̇
-    /// (tests: momentum and energy checks).
-    pub fn set_velocity(&mut self, v_base: Vector3<f64>, w_base: Vector3<f64>, qd: &[f64]) {
+    /// Set the generalized velocity directly: base (v of the origin, ω; ignored on a
+    /// welded base) and q̇ (model joint order).
+    pub fn set_velocity(
+        &mut self,
+        v_base: Vector3<f64>,
+        w_base: Vector3<f64>,
+        qd: &[f64],
+    ) -> Result<(), ReducedError> {
+        if qd.len() != self.n - self.base_dofs {
+            return Err(ReducedError::Count {
+                expected: self.n - self.base_dofs,
+                got: qd.len(),
+            });
+        }
         if self.base_dofs == 6 {
             self.u[0..3].copy_from_slice(v_base.as_slice());
             self.u[3..6].copy_from_slice(w_base.as_slice());
         }
         let b = self.base_dofs;
-        self.u[b..].copy_from_slice(&qd[..self.n - b]);
+        self.u[b..].copy_from_slice(qd);
         self.kinematics();
+        Ok(())
+    }
+
+    /// Link `l`'s spatial velocity and spatial inertia about the world origin, from
+    /// the link poses and twists (always those of the current state).
+    fn body_about_world_origin(&self, l: usize) -> (Spatial, SpatialInertia) {
+        let b = &self.bodies[l];
+        let pose = self.world_from_link[l];
+        let (w, v_origin) = self.link_twist[l];
+        let p = pose.translation.vector;
+        let rot = pose.rotation.to_rotation_matrix();
+        let c = rot * b.com_m + p;
+        let ic = rot.matrix() * b.inertia_kgm2 * rot.matrix().transpose();
+        let m = b.mass_kg;
+        (
+            Spatial {
+                ang: w,
+                lin: v_origin - w.cross(&p),
+            },
+            SpatialInertia {
+                mass_kg: m,
+                h_kgm: c * m,
+                i_kgm2: ic + (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * m,
+            },
+        )
     }
 
     /// Kinetic energy ½ uᵀ H u (J) at the current state.
-    pub fn kinetic_energy_j(&mut self) -> f64 {
-        self.kinematics();
-        self.bodies_in_origin_frame();
-        let mut e = 0.0;
-        for l in 0..self.bodies.len() {
-            let v = self.velocity[l];
-            e += 0.5 * v.dot(self.inertia[l].apply(v));
-        }
-        e
+    pub fn kinetic_energy_j(&self) -> f64 {
+        (0..self.bodies.len())
+            .map(|l| {
+                let (v, i) = self.body_about_world_origin(l);
+                0.5 * v.dot(i.apply(v))
+            })
+            .sum()
     }
 
     /// Total (angular momentum about the world origin, linear momentum) (world).
-    pub fn momentum(&mut self) -> (Vector3<f64>, Vector3<f64>) {
-        self.kinematics();
-        self.bodies_in_origin_frame();
+    pub fn momentum(&self) -> (Vector3<f64>, Vector3<f64>) {
         let mut h = Spatial::ZERO;
         for l in 0..self.bodies.len() {
-            h = h.add(self.inertia[l].apply(self.velocity[l]));
+            let (v, i) = self.body_about_world_origin(l);
+            h = h.add(i.apply(v));
         }
-        // shift the moment from O to the world origin: n_0 = n_O + O × f
-        (h.ang + self.origin_m.cross(&h.lin), h.lin)
+        (h.ang, h.lin)
     }
 
     /// Link poses and twists from the state (the base pose, q, u).

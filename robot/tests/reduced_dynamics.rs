@@ -55,11 +55,13 @@ fn floating_model(m: &RobotModel, gravity: f64, actuator: ActuatorParams, dt_s: 
     .unwrap();
     let n = m.default_q.len();
     let qd: Vec<f64> = (0..n).map(|k| 2.0 * ((k as f64) * 1.7).sin()).collect();
-    w.reduced().unwrap().set_velocity(
+    w.set_velocity(
         Vector3::new(0.2, -0.1, 0.05),
         Vector3::new(0.3, 0.5, -0.4),
         &qd,
-    );
+    )
+    .unwrap();
+    assert_eq!(w.joint_velocities(), qd, "the readout follows");
     w
 }
 
