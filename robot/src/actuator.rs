@@ -162,6 +162,18 @@ impl ActuatorParams {
     }
 }
 
+/// The implicit actuator's split of a command into a spring target and a plain
+/// force: with kp > 0 the feed-forward folds into the target, kp(q* + τ_ff/kp − q)
+/// = kp(q* − q) + τ_ff, and no force is left; with kp = 0 the target is q* and
+/// τ_ff stays a force. Returns (target (rad or m), remaining force (N m or N)).
+pub fn implicit_target_and_force(kp: f64, q_target: f64, tau_ff: f64) -> (f64, f64) {
+    if kp > 0.0 {
+        (q_target + tau_ff / kp, 0.0)
+    } else {
+        (q_target, tau_ff)
+    }
+}
+
 /// PD law with feed-forward and effort clamp:
 /// τ = clamp(kp(q* − q) − kd·q̇ + τ_ff, −τ_max, τ_max).
 pub fn pd_torque_nm(

@@ -13,7 +13,8 @@
 //! parent joint frame, q̇ = a·(ω_child − ω_parent).
 
 use crate::actuator::{
-    ActuatorError, ActuatorModel, ActuatorParams, JointCommand, friction_torque_nm, pd_torque_nm,
+    ActuatorError, ActuatorModel, ActuatorParams, JointCommand, friction_torque_nm,
+    implicit_target_and_force, pd_torque_nm,
 };
 use crate::model::{Geometry, JointKind, ModelError, RobotModel};
 use crate::reduced::{ContactSolverParams, JointDrive, ReducedArticulation, ReducedError};
@@ -869,11 +870,7 @@ impl RobotWorld {
                     explicit += tau;
                 }
                 ActuatorModel::Implicit => {
-                    let (target, rest_ff) = if kp > 0.0 {
-                        (qt + ff / kp, 0.0)
-                    } else {
-                        (qt, ff)
-                    };
+                    let (target, rest_ff) = implicit_target_and_force(kp, qt, ff);
                     explicit += rest_ff;
                     let effort = if j.effort.is_finite() {
                         j.effort
@@ -932,11 +929,8 @@ impl RobotWorld {
                 if let JointHandle::Impulse(h) = self.joints[k].handle {
                     if let Some(ij) = self.physics.impulse_joints.get(h) {
                         let axis = self.joints[k].axis_index as usize;
-                        let rest_ff = if kp > 0.0 {
-                            0.0
-                        } else {
-                            self.command.tau_ff_nm[k]
-                        };
+                        let (_, rest_ff) =
+                            implicit_target_and_force(kp, 0.0, self.command.tau_ff_nm[k]);
                         self.torque_nm[k] = -ij.data.motors[axis].impulse * per_s + rest_ff;
                         continue;
                     }
@@ -1017,11 +1011,7 @@ impl RobotWorld {
                 }
                 ActuatorModel::Implicit => {
                     // as rapier's motor: the feed-forward folds into the target
-                    let (target, rest_ff) = if kp > 0.0 {
-                        (qt + ff / kp, 0.0)
-                    } else {
-                        (qt, ff)
-                    };
+                    let (target, rest_ff) = implicit_target_and_force(kp, qt, ff);
                     JointDrive {
                         explicit_nm: fr + rest_ff,
                         kp,
@@ -1050,11 +1040,8 @@ impl RobotWorld {
             if let Some(engine) = self.reduced.as_deref() {
                 for k in 0..self.joints.len() {
                     let (kp, _) = self.command.gains(k, &act);
-                    let rest_ff = if kp > 0.0 {
-                        0.0
-                    } else {
-                        self.command.tau_ff_nm[k]
-                    };
+                    let (_, rest_ff) =
+                        implicit_target_and_force(kp, 0.0, self.command.tau_ff_nm[k]);
                     self.torque_nm[k] = engine.implicit_torques()[k] + rest_ff;
                 }
             }
