@@ -18,42 +18,42 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run a scenario (default: the lunar rig walk): summary table, summary.json, timeseries.csv, recording.rrd.
-    Run(crate::run_cmd::RunArgs),
+    Run(crate::commands::run::RunArgs),
     /// Time the coupled simulation (default: the rig walk) with and without recording.
-    Bench(crate::bench_cmd::BenchArgs),
+    Bench(crate::commands::bench::BenchArgs),
     /// Print the off-vertical error forces F_z and F_r for a rope force, height and offset.
-    Errors(crate::errors_cmd::ErrorsArgs),
+    Errors(crate::commands::errors::ErrorsArgs),
     /// Validate a scenario and print it fully resolved, as TOML.
-    Check(crate::check_cmd::CheckArgs),
+    Check(crate::commands::check::CheckArgs),
     /// Describe a robot (built-in name or URDF file): mass, CoM, links, joints, warnings.
-    Robot(crate::robot_cmd::RobotArgs),
+    Robot(crate::commands::robot::RobotArgs),
     /// Plan the offload calibration (parts, coils, ballast, rope point, sim mass) for a scenario.
-    Calibrate(crate::calibrate_cmd::CalibrateArgs),
+    Calibrate(crate::commands::calibrate::CalibrateArgs),
     /// Fit spring force, trend, friction band and guide friction to scale readings (CSV).
-    Identify(crate::identify_cmd::IdentifyArgs),
+    Identify(crate::commands::identify::IdentifyArgs),
     /// The sim-to-real gap of a rig scenario: ideal target gravity against the rig, attributed per imperfection.
-    Gap(crate::gap_cmd::GapArgs),
+    Gap(crate::commands::gap::GapArgs),
     /// Run a design study (axes of scenario fields) in parallel into DIR/results.csv.
-    Sweep(crate::sweep_cmd::SweepArgs),
+    Sweep(crate::commands::sweep::SweepArgs),
     /// Combine the output folders of a study's shards.
-    Merge(crate::merge_cmd::MergeArgs),
+    Merge(crate::commands::merge::MergeArgs),
     /// Plot a sweep's results.csv as a PNG.
-    Plot(crate::plot_cmd::PlotArgs),
+    Plot(crate::commands::plot::PlotArgs),
 }
 
 /// Run a parsed command line and return the process exit code.
 pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
-        Command::Run(args) => crate::run_cmd::run(&args),
-        Command::Bench(args) => crate::bench_cmd::run(&args),
-        Command::Errors(args) => crate::errors_cmd::run(&args),
-        Command::Check(args) => crate::check_cmd::run(&args),
-        Command::Robot(args) => crate::robot_cmd::run(&args),
-        Command::Calibrate(args) => crate::calibrate_cmd::run(&args),
-        Command::Identify(args) => crate::identify_cmd::run(&args),
-        Command::Gap(args) => crate::gap_cmd::run(&args),
-        Command::Sweep(args) => crate::sweep_cmd::run(&args),
-        Command::Merge(args) => crate::merge_cmd::run(&args),
-        Command::Plot(args) => crate::plot_cmd::run(&args),
+        Command::Run(args) => crate::commands::run::run(&args),
+        Command::Bench(args) => crate::commands::bench::run(&args),
+        Command::Errors(args) => crate::commands::errors::run(&args),
+        Command::Check(args) => crate::commands::check::run(&args),
+        Command::Robot(args) => crate::commands::robot::run(&args),
+        Command::Calibrate(args) => crate::commands::calibrate::run(&args),
+        Command::Identify(args) => crate::commands::identify::run(&args),
+        Command::Gap(args) => crate::commands::gap::run(&args),
+        Command::Sweep(args) => crate::commands::sweep::run(&args),
+        Command::Merge(args) => crate::commands::merge::run(&args),
+        Command::Plot(args) => crate::commands::plot::run(&args),
     }
 }

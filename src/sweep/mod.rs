@@ -10,7 +10,7 @@
 //! - [`merge`]: combining the shards' folders.
 //!
 //! The runner takes the run as a function, so the machinery does not depend
-//! on the simulation; `sweep_cmd` passes the coupled simulation and the
+//! on the simulation; `commands::sweep` passes the coupled simulation and the
 //! metrics of [`crate::gap::metrics`]. Usage: `docs/studies.md`.
 
 pub mod error;

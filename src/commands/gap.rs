@@ -70,7 +70,7 @@ pub fn execute(args: &GapArgs) -> anyhow::Result<(PathBuf, String)> {
         out_dir: out.clone(),
         jobs: args
             .jobs
-            .unwrap_or_else(crate::sweep_cmd::default_jobs)
+            .unwrap_or_else(crate::commands::sweep::default_jobs)
             .max(1),
         record: !args.no_record,
         duration_s: args.duration_s,
