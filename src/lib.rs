@@ -1,6 +1,7 @@
 //! offload-twin: the coupled rig + robot simulation, scenarios and the command
 //! line behind the `offload-twin` binary.
 
+pub mod bench;
 pub mod calibrate;
 pub mod cli;
 pub mod commands;

@@ -68,10 +68,7 @@ pub fn execute(args: &GapArgs) -> anyhow::Result<(PathBuf, String)> {
         .unwrap_or_else(|| gap::default_out_dir(&scenario));
     let opts = GapOptions {
         out_dir: out.clone(),
-        jobs: args
-            .jobs
-            .unwrap_or_else(crate::commands::sweep::default_jobs)
-            .max(1),
+        jobs: args.jobs.unwrap_or_else(crate::sweep::default_jobs).max(1),
         record: !args.no_record,
         duration_s: args.duration_s,
         skip_ablations: args.no_ablations,

@@ -13,8 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use crate::scenario::OverrideArgs;
-use crate::sim::{RunOptions, SimError};
-use crate::sweep::{self, Metrics, PreparedRun, Shard, Study, SweepOptions};
+use crate::sweep::{self, Shard, Study, SweepOptions, default_jobs, simulate};
 
 /// Arguments of `sweep`.
 #[derive(Debug, Clone, clap::Args)]
@@ -43,21 +42,6 @@ pub struct SweepArgs {
     /// Overrides applied to every run, after the study's axes.
     #[command(flatten)]
     pub overrides: OverrideArgs,
-}
-
-/// Run one prepared run of a sweep with the coupled simulation and reduce it
-/// to the metrics of [`crate::gap::metrics`]. Nothing is written per run.
-pub fn simulate(run: &PreparedRun) -> Result<Metrics, String> {
-    let opts = RunOptions::default();
-    // A blow-up is a failed run too: its message names the time and cause.
-    crate::sim::run_scenario(&run.scenario, &opts)
-        .map(|result| crate::gap::figures(&run.scenario, &result))
-        .map_err(|e: SimError| e.to_string())
-}
-
-/// Default worker count: the available CPU cores.
-pub fn default_jobs() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// Run `sweep`.

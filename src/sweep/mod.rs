@@ -7,17 +7,20 @@
 //! - [`runner`]: validation of every run before any starts, sharding
 //!   (`--shard K/N`), the parallel runner with its progress bar, resume;
 //! - [`results`]: the `results.csv` format, appended and flushed row by row;
-//! - [`merge`]: combining the shards' folders.
+//! - [`merge`]: combining the shards' folders;
+//! - [`simulate`]: the run function of a real sweep (the coupled simulation
+//!   reduced to its figures).
 //!
 //! The runner takes the run as a function, so the machinery does not depend
-//! on the simulation; `commands::sweep` passes the coupled simulation and the
-//! metrics of [`crate::gap::metrics`]. Usage: `docs/studies.md`.
+//! on the simulation; `sweep` passes [`simulate::simulate`]. Usage:
+//! `docs/studies.md`.
 
 pub mod error;
 pub mod merge;
 pub mod plots;
 pub mod results;
 pub mod runner;
+pub mod simulate;
 pub mod study;
 
 pub use error::SweepError;
@@ -26,4 +29,5 @@ pub use results::{Header, Metrics, RESULTS_FILE, Results, ResultsWriter, Row};
 pub use runner::{
     MANIFEST_FILE, Manifest, PreparedRun, Shard, SweepOptions, SweepReport, prepare, run_sweep,
 };
+pub use simulate::{default_jobs, simulate};
 pub use study::{Axis, Combine, PlotKind, PlotSpec, RunSpec, Study};
