@@ -6,7 +6,8 @@
 //! not depend on any physics engine.
 //!
 //! The `[rig]` section of a scenario file is [`RigParams`]; its imperfection
-//! switches are [`RigSwitches`]; every failure is a [`RigError`].
+//! switches are [`RigSwitches`], listed once in [`switches::SWITCHES`]; every
+//! failure is a [`RigError`].
 
 pub mod counterweight;
 pub mod error;
@@ -16,8 +17,10 @@ pub mod off_vertical;
 pub mod params;
 pub mod rope;
 pub mod spring;
+pub mod switches;
 pub mod system;
 
 pub use error::RigError;
-pub use params::{MountParams, OffloadKind, RigParams, RigSwitches};
+pub use params::{MountParams, OffloadKind, RigParams};
+pub use switches::{RigSwitches, SWITCHES, SwitchSpec};
 pub use system::{Rig, RigEvent, RigOutput};

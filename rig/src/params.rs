@@ -1,5 +1,5 @@
 //! The `[rig]` section of a scenario file: every component's parameters and the
-//! imperfection switches, validated together.
+//! imperfection switches ([`crate::switches`]), validated together.
 
 use crate::counterweight::CounterweightParams;
 use crate::error::{RigError, check_positive};
@@ -7,6 +7,7 @@ use crate::gantry::GantryParams;
 use crate::guide::GuideParams;
 use crate::rope::RopeParams;
 use crate::spring::SpringParams;
+use crate::switches::RigSwitches;
 use serde::{Deserialize, Serialize};
 
 /// Which offload architecture pulls on the rope.
@@ -44,81 +45,6 @@ impl MountParams {
     /// Check every field's range.
     pub fn validate(&self) -> Result<(), RigError> {
         check_positive("mount.mount_height_m", self.mount_height_m, 20.0)
-    }
-}
-
-/// Imperfection switches. Each defaults to `true` (the imperfection is
-/// present); turning one off removes exactly that effect.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RigSwitches {
-    /// The spring force falls short of the required offload (117.2 N against
-    /// 128.2 N in the paper). Off: the coupled simulation sets the pack's total
-    /// force to the required offload with [`SpringParams::with_total_force_n`].
-    pub spring_shortfall: bool,
-    /// Linear trend of the spring force over the stroke. Off: flat force.
-    pub spring_trend: bool,
-    /// Direction-dependent friction band of the springs (and of the
-    /// counterweight's pulley). Off: no band.
-    pub spring_hysteresis: bool,
-    /// Capstan friction at the routing bends and the PTFE exit. Off: μ = 0.
-    pub guide_friction: bool,
-    /// Elastic rope. Off: inextensible rope (length constraint while taut).
-    pub rope_elasticity: bool,
-    /// The gantry lags the robot. Off: the guide exit is kept exactly above
-    /// the attachment point.
-    pub gantry_lag: bool,
-    /// The operator pushes unsteadily (`gantry.mode = "operator"`): an
-    /// Ornstein–Uhlenbeck velocity noise drawn from `sim.seed`
-    /// (`gantry.operator.noise_std_mps`). Off: the noiseless operator.
-    pub operator_noise: bool,
-    /// Parasitic mass: the coils' effective mass along the rope and the
-    /// attachment hardware. Off: neither (a counterweight keeps its own mass).
-    pub parasitic_mass: bool,
-    /// The rope leaves the vertical when the robot is off-centre. Off: the
-    /// force on the robot is always vertical.
-    pub off_vertical: bool,
-    /// The legs feel Earth gravity: the rope lifts the base only, so every
-    /// leg link weighs m·g_E and the leg gravity compensation works at g_E
-    /// (paper, MDP). Off: the coupled simulation lifts every non-base link by
-    /// an ideal force m_link·(g_E − g_target) at its centre of mass and
-    /// compensates the legs at the target gravity. Not used by this crate.
-    pub legs_feel_earth_gravity: bool,
-}
-
-impl Default for RigSwitches {
-    fn default() -> Self {
-        Self {
-            spring_shortfall: true,
-            spring_trend: true,
-            spring_hysteresis: true,
-            guide_friction: true,
-            rope_elasticity: true,
-            gantry_lag: true,
-            operator_noise: true,
-            parasitic_mass: true,
-            off_vertical: true,
-            legs_feel_earth_gravity: true,
-        }
-    }
-}
-
-impl RigSwitches {
-    /// All imperfections off: the rig is ideal except for what the
-    /// architecture itself implies.
-    pub fn all_off() -> Self {
-        Self {
-            spring_shortfall: false,
-            spring_trend: false,
-            spring_hysteresis: false,
-            guide_friction: false,
-            rope_elasticity: false,
-            gantry_lag: false,
-            operator_noise: false,
-            parasitic_mass: false,
-            off_vertical: false,
-            legs_feel_earth_gravity: false,
-        }
     }
 }
 

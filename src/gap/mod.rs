@@ -33,21 +33,6 @@ pub const RIG_PREFIX: &str = "rig";
 /// The shared recording's file name.
 pub const RECORDING_FILE: &str = "gap.rrd";
 
-/// The imperfections ablated one at a time: the `rig.switches` field and a
-/// label. `all_off` (every switch off at once) is added after them.
-pub const ABLATIONS: &[(&str, &str)] = &[
-    ("spring_shortfall", "spring shortfall"),
-    ("spring_trend", "force trend over the stroke"),
-    ("spring_hysteresis", "spring friction band"),
-    ("guide_friction", "guide friction"),
-    ("rope_elasticity", "rope elasticity"),
-    ("gantry_lag", "gantry lag"),
-    ("operator_noise", "operator push noise"),
-    ("parasitic_mass", "parasitic mass"),
-    ("off_vertical", "off-vertical rope force"),
-    ("legs_feel_earth_gravity", "legs under Earth gravity"),
-];
-
 /// Name of the ablation with every imperfection off.
 pub const ALL_OFF: &str = "all_off";
 
@@ -89,25 +74,6 @@ pub enum GapError {
     },
 }
 
-/// Set one `rig.switches` field by name; false for an unknown name.
-pub fn set_switch(switches: &mut rig::RigSwitches, name: &str, on: bool) -> bool {
-    let field = match name {
-        "spring_shortfall" => &mut switches.spring_shortfall,
-        "spring_trend" => &mut switches.spring_trend,
-        "spring_hysteresis" => &mut switches.spring_hysteresis,
-        "guide_friction" => &mut switches.guide_friction,
-        "rope_elasticity" => &mut switches.rope_elasticity,
-        "gantry_lag" => &mut switches.gantry_lag,
-        "operator_noise" => &mut switches.operator_noise,
-        "parasitic_mass" => &mut switches.parasitic_mass,
-        "off_vertical" => &mut switches.off_vertical,
-        "legs_feel_earth_gravity" => &mut switches.legs_feel_earth_gravity,
-        _ => return false,
-    };
-    *field = on;
-    true
-}
-
 /// The runs of a gap study.
 #[derive(Debug, Clone)]
 pub struct Environments {
@@ -118,8 +84,11 @@ pub struct Environments {
     pub ideal: Scenario,
     /// (b): the rig scenario as given.
     pub rig: Scenario,
-    /// (b) with one imperfection off: (switch, label, scenario). Switches
-    /// already off in the scenario are left out.
+    /// (b) with one imperfection off, one per entry of
+    /// [`rig::switches::SWITCHES`] in its order: (switch, label, scenario).
+    /// Switches already off in the scenario are left out, and so is
+    /// `operator_noise` when no operator pushes the gantry. Then
+    /// [`ALL_OFF`].
     pub ablations: Vec<(String, String, Scenario)>,
 }
 
@@ -158,20 +127,23 @@ pub fn environments(scenario: &Scenario) -> Result<Environments, GapError> {
     }
     let ideal = validated(ideal, "ideal")?;
     let mut ablations = Vec::new();
-    for (name, label) in ABLATIONS {
-        let mut s = scenario.clone();
-        let before = s.rig.switches.clone();
-        set_switch(&mut s.rig.switches, name, false);
-        if s.rig.switches == before {
+    for switch in rig::SWITCHES {
+        if !switch.get(&scenario.rig.switches) {
             continue; // already off: nothing to attribute
         }
-        if *name == "operator_noise"
+        let mut s = scenario.clone();
+        switch.set(&mut s.rig.switches, false);
+        if switch.name == "operator_noise"
             && (s.rig.gantry.mode != rig::gantry::FollowMode::Operator
                 || !s.rig.switches.gantry_lag)
         {
             continue; // no operator pushes the gantry: the same run again
         }
-        ablations.push(((*name).to_owned(), (*label).to_owned(), validated(s, name)?));
+        ablations.push((
+            switch.name.to_owned(),
+            switch.label.to_owned(),
+            validated(s, switch.name)?,
+        ));
     }
     let mut all = scenario.clone();
     all.rig.switches = rig::RigSwitches::all_off();
@@ -405,4 +377,41 @@ pub fn figures(scenario: &Scenario, result: &RunResult) -> Metrics {
 /// Default output folder of `gap` for a scenario: `runs/gap/<name>`.
 pub fn default_out_dir(scenario: &Scenario) -> PathBuf {
     Path::new("runs").join("gap").join(&scenario.name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_ablation_per_switch_of_the_table_in_its_order() {
+        // With an operator pushing the gantry, every switch has its ablation.
+        let scenario = Scenario::builtin_with_overrides(
+            "magnecko-moon-rig-walk",
+            &["rig.gantry.mode=\"operator\"".to_owned()],
+        )
+        .expect("builtin scenario");
+        let envs = environments(&scenario).expect("a rig scenario");
+        let names: Vec<&str> = envs.ablations.iter().map(|a| a.0.as_str()).collect();
+        let mut expected: Vec<&str> = rig::SWITCHES.iter().map(|s| s.name).collect();
+        expected.push(ALL_OFF);
+        assert_eq!(names, expected);
+        for ((name, label, s), spec) in envs.ablations.iter().zip(rig::SWITCHES) {
+            assert_eq!(label, spec.label, "{name}");
+            assert!(
+                !spec.get(&s.rig.switches),
+                "{name} is not off in its ablation"
+            );
+        }
+        let all = &envs.ablations.last().expect("all_off").2;
+        assert_eq!(all.rig.switches, rig::RigSwitches::all_off());
+        // A switch already off has no ablation.
+        let off = Scenario::builtin_with_overrides(
+            "magnecko-moon-rig-walk",
+            &["rig.switches.guide_friction=false".to_owned()],
+        )
+        .expect("builtin scenario");
+        let envs = environments(&off).expect("a rig scenario");
+        assert!(envs.ablations.iter().all(|a| a.0 != "guide_friction"));
+    }
 }

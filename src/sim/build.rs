@@ -18,6 +18,7 @@ use robot::model::{Geometry, RobotModel};
 use robot::{ArticulationKind, RobotWorld, WorldParams, magnecko};
 
 use super::SimError;
+use super::switches::{self, LinkLift};
 use crate::scenario::{
     ActuatorMode, Articulation, BuiltinRobot, ControllerKind, EARTH_GRAVITY_MPS2, Environment,
     RobotModel as ScenarioRobot, Scenario,
@@ -37,18 +38,6 @@ pub struct RigLink {
     pub attachment_link: usize,
     /// Tie point in that link's frame, m.
     pub attachment_in_link_m: Vector3<f64>,
-}
-
-/// An ideal upward force on one link at its centre of mass (mode `rig` with
-/// `switches.legs_feel_earth_gravity` off).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LinkLift {
-    /// Link (merged-model index).
-    pub link: usize,
-    /// Centre of mass in the link frame, m.
-    pub com_in_link_m: Vector3<f64>,
-    /// Upward force, N.
-    pub force_n: f64,
 }
 
 /// Everything a coupled run needs, built from a scenario.
@@ -280,48 +269,27 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     let q0 = model.default_q.clone();
     let world = RobotWorld::new(&model, world_params, start, &q0).map_err(SimError::World)?;
 
-    let legs_feel_earth =
-        !scenario.environment.has_rig() || scenario.rig.switches.legs_feel_earth_gravity;
-    let compensation_g = if !c.leg_gravity_compensation {
-        0.0
-    } else if scenario.environment.has_rig() && legs_feel_earth {
-        EARTH_GRAVITY_MPS2
-    } else {
-        target_gravity_mps2
-    };
-    let mut link_lifts = Vec::new();
+    let legs = switches::legs_feel_earth_gravity(
+        scenario.rig.switches.legs_feel_earth_gravity,
+        scenario.environment.has_rig(),
+        c.leg_gravity_compensation,
+        world.model(),
+        rigged_mass_kg,
+        target_gravity_mps2,
+    );
+    let compensation_g = legs.compensation_gravity_mps2;
+    let link_lifts = legs.link_lifts;
     let mut rig = None;
     let mut required_offload_n = 0.0;
     if scenario.environment.has_rig() {
         required_offload_n = rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2);
-        if !legs_feel_earth {
-            for (i, link) in world.model().links.iter().enumerate().skip(1) {
-                link_lifts.push(LinkLift {
-                    link: i,
-                    com_in_link_m: link.com_in_link_m,
-                    force_n: link.mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2),
-                });
-            }
-        }
-        // With the legs lifted ideally, the rope carries only the base's
-        // share of the offload (same shortfall ratio), so that the total
-        // offload is redistributed, not increased.
-        let legs_kg: f64 = link_lifts
-            .iter()
-            .map(|l| world.model().links[l.link].mass_kg)
-            .sum();
-        let rope_share = (rigged_mass_kg - legs_kg) / rigged_mass_kg;
         let mut params = scenario.rig.clone();
-        let spring_force_n = if params.switches.spring_shortfall {
-            params.spring.rated_total_force_n()
-        } else {
-            required_offload_n
-        };
-        if !params.switches.spring_shortfall || rope_share < 1.0 {
-            params.spring = params
-                .spring
-                .with_total_force_n(spring_force_n * rope_share);
-        }
+        params.spring = switches::spring_shortfall(
+            params.switches.spring_shortfall,
+            &params.spring,
+            required_offload_n,
+            legs.rope_share,
+        );
         let (attachment_link, attachment_in_link_m) = attachment_in_model(world.model(), scenario)?;
         let p = world.world_from_links()[attachment_link] * Point3::from(attachment_in_link_m);
         rig = Some(RigLink {

@@ -28,7 +28,8 @@ use serde::Serialize;
 use std::fmt;
 
 use super::SimError;
-use super::build::{BuiltSim, LinkLift, RigLink};
+use super::build::{BuiltSim, RigLink};
+use super::switches::LinkLift;
 use crate::scenario::BaseCommand;
 
 /// Thresholds of the blow-up detection.

@@ -6,6 +6,8 @@
 //! - [`coupled`] is the coupled step: the robot's closed loop
 //!   ([`robot::control::runner::ClosedLoop`]) with the rig's force applied at
 //!   the attachment point before every physics step, and blow-up detection;
+//! - [`switches`] applies the two rig switches that need the robot
+//!   (`spring_shortfall`, `legs_feel_earth_gravity`);
 //! - [`metrics`] reduces a run to its [`Summary`];
 //! - [`output`] writes `summary.json` and `timeseries.csv`.
 //!
@@ -18,6 +20,7 @@ pub mod coupled;
 pub mod metrics;
 pub mod output;
 mod recording;
+pub mod switches;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
