@@ -94,7 +94,13 @@ fn hanging_robot_stays_still_and_tension_matches_spring() {
         // After the first swing has settled: the tension equals the spring
         // force within the springs' friction band (1 N).
         let tensions: Vec<f64> = tail(s, 0.5)
-            .map(|r| r.rig.expect("rig sample").tension_robot_n)
+            .map(|r| {
+                r.rig
+                    .as_ref()
+                    .expect("rig sample")
+                    .output
+                    .tension_robot_side_n
+            })
             .collect();
         let mean_t = tensions.iter().sum::<f64>() / tensions.len() as f64;
         eprintln!("{dt}: mean tension {mean_t} N, spring {w} N");
@@ -163,26 +169,27 @@ fn fixed_gantry_radial_force_matches_closed_form_and_moves_the_com() {
     for _ in 0..7 {
         let record = sim.step_control(&command).expect("steps");
         let s = record.rig.expect("rig sample");
-        let d = Vector3::from(s.guide_exit_world_m) - Vector3::from(s.attachment_world_m);
+        let o = &s.output;
+        let d = o.guide_exit_world_m - s.attachment_world_m;
         let (r, h) = (d.xy().norm(), d.z);
         let l = (r * r + h * h).sqrt();
-        let f_r = s.tension_robot_n * r / l;
-        let f_z = s.tension_robot_n * (1.0 - h / l);
-        assert!((s.radial_offset_m - r).abs() < 1e-9);
+        let f_r = o.tension_robot_side_n * r / l;
+        let f_z = o.tension_robot_side_n * (1.0 - h / l);
+        assert!((o.radial_offset_m - r).abs() < 1e-9);
         assert!(
-            (s.radial_error_n - f_r).abs() < 1e-6 * f_r,
+            (o.radial_error_n - f_r).abs() < 1e-6 * f_r,
             "{} vs {f_r}",
-            s.radial_error_n
+            o.radial_error_n
         );
         assert!(
-            (s.vertical_error_n - f_z).abs() < 1e-6,
+            (o.vertical_error_n - f_z).abs() < 1e-6,
             "{} vs {f_z}",
-            s.vertical_error_n
+            o.vertical_error_n
         );
         // towards the exit (−x)
-        assert!(s.force_on_robot_world_n[0] < 0.0);
+        assert!(o.force_on_robot_world_n.x < 0.0);
         com_x.push(com_world_m(&sim).x);
-        fx.push(s.force_on_robot_world_n[0]);
+        fx.push(o.force_on_robot_world_n.x);
     }
     // Newton for the whole robot, after the start transient (the rig starts
     // with the rope vertical, so the first steps stretch it): the second
@@ -202,7 +209,7 @@ fn standing_robot_feels_g_minus_offload_over_m() {
     let m = rigged_mass_kg(&scenario);
     let result = run(&scenario, 3.0);
     let ground = mean(tail(&result.series, 1.5).map(|r| r.ground_load_n));
-    let offload = mean(tail(&result.series, 1.5).map(|r| r.rig.expect("rig").offload_n));
+    let offload = mean(tail(&result.series, 1.5).map(|r| r.rig.as_ref().expect("rig").offload_n()));
     let g_eff = ground / m;
     let expected = G_E - offload / m;
     assert!(
@@ -257,7 +264,10 @@ fn friction_and_trend_slow_a_descent() {
 fn standing_g_eff(extra: &[&str]) -> (f64, f64) {
     let result = run(&rig_scenario(extra), 1.5);
     let ground = mean(tail(&result.series, 1.0).map(|r| r.ground_load_n));
-    let spring = mean(tail(&result.series, 1.0).map(|r| r.rig.expect("rig").tension_spring_n));
+    let spring = mean(
+        tail(&result.series, 1.0)
+            .map(|r| r.rig.as_ref().expect("rig").output.tension_spring_side_n),
+    );
     (ground / result.summary.rigged_mass_kg, spring)
 }
 
@@ -334,7 +344,7 @@ fn off_vertical_and_gantry_lag_switches_remove_the_radial_force() {
         let scenario = hanging(w, &o);
         let mut sim = with_offset_gantry(&scenario, 0.15);
         let record = sim.step_control(&scenario.command.at(0.0)).expect("steps");
-        record.rig.expect("rig")
+        record.rig.expect("rig").output
     };
     let on = first_sample(&[]);
     assert!(on.radial_error_n > 0.5 && on.vertical_error_n > 0.0);

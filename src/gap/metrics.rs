@@ -363,7 +363,7 @@ pub fn run_metrics(scenario: &Scenario, result: &RunResult) -> Metrics {
 
         let rig: Vec<_> = series.iter().filter_map(|r| r.rig.as_ref()).collect();
         if !rig.is_empty() {
-            let r: Vec<f64> = rig.iter().map(|s| s.radial_offset_m).collect();
+            let r: Vec<f64> = rig.iter().map(|s| s.output.radial_offset_m).collect();
             set(
                 &mut out,
                 "radial_offset_mean_m",
@@ -373,21 +373,21 @@ pub fn run_metrics(scenario: &Scenario, result: &RunResult) -> Metrics {
             set(
                 &mut out,
                 "radial_error_mean_n",
-                mean_std(rig.iter().map(|s| s.radial_error_n.abs())).0,
+                mean_std(rig.iter().map(|s| s.output.radial_error_n.abs())).0,
             );
             set(
                 &mut out,
                 "vertical_error_mean_n",
-                mean_std(rig.iter().map(|s| s.vertical_error_n.abs())).0,
+                mean_std(rig.iter().map(|s| s.output.vertical_error_n.abs())).0,
             );
             let (lo, hi) = rig
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-                    (lo.min(s.offload_n), hi.max(s.offload_n))
+                    (lo.min(s.offload_n()), hi.max(s.offload_n()))
                 });
             set(&mut out, "offload_range_n", hi - lo);
             let required = result.summary.required_offload_n;
-            let (mse, _) = mean_std(rig.iter().map(|s| (s.offload_n - required).powi(2)));
+            let (mse, _) = mean_std(rig.iter().map(|s| (s.offload_n() - required).powi(2)));
             set(&mut out, "offload_error_rms_n", mse.sqrt());
             set(
                 &mut out,
@@ -454,11 +454,11 @@ pub fn offload_hysteresis_n(series: &[StepRecord]) -> f64 {
         if dt <= 0.0 {
             continue;
         }
-        let vz = (b.attachment_world_m[2] - a.attachment_world_m[2]) / dt;
+        let vz = (b.attachment_world_m.z - a.attachment_world_m.z) / dt;
         if vz < -HYSTERESIS_SPEED_MPS {
-            down.push(b.offload_n);
+            down.push(b.offload_n());
         } else if vz > HYSTERESIS_SPEED_MPS {
-            up.push(b.offload_n);
+            up.push(b.offload_n());
         }
     }
     mean_std(down).0 - mean_std(up).0

@@ -343,10 +343,10 @@ pub const PANELS: &[Panel] = &[
         Some(r.ground_load_n)
     }),
     ("offload.png", "Offload force (rig)", "F [N]", |r| {
-        r.rig.as_ref().map(|s| s.offload_n)
+        r.rig.as_ref().map(|s| s.offload_n())
     }),
     ("radial-offset.png", "Radial offset r (rig)", "r [m]", |r| {
-        r.rig.as_ref().map(|s| s.radial_offset_m)
+        r.rig.as_ref().map(|s| s.output.radial_offset_m)
     }),
 ];
 

@@ -1,9 +1,13 @@
 //! The coupled step: the robot's closed loop with the rig's force applied at
 //! the attachment point before every physics step.
 //!
-//! One physics step from t to t + dt (see `docs/simulation.md`):
+//! The coupling is an object, [`RigCoupling`], that the closed loop calls
+//! around every physics step through the runner's
+//! [`StepHook`](robot::control::runner::StepHook). One physics step from t to
+//! t + dt (see `docs/simulation.md`):
 //!
-//! 1. read the attachment point p(t) and its velocity v(t) from the robot;
+//! 1. `before_step`: read the attachment point p(t) and its velocity v(t)
+//!    from the robot;
 //! 2. advance the rig over [t − dt, t] to that attachment state
 //!    ([`rig::Rig::step`]; the stiff tensioner–rope coordinate is sub-stepped
 //!    with backward Euler inside, the gantry with it), which gives the rope
@@ -11,7 +15,9 @@
 //! 3. apply F(t) at p(t) on the attachment link (and, with
 //!    `legs_feel_earth_gravity` off, the ideal lifts on the leg links);
 //! 4. the runner sets the joint command (PD + leg gravity compensation) and
-//!    rapier advances the robot to t + dt.
+//!    the robot's engine (`sim.articulation`; default the reduced one)
+//!    advances the robot to t + dt;
+//! 5. `after_step`: sample the vertical ground load of that step.
 //!
 //! The coupling is explicit (the robot sees the force of the start of its
 //! step); it is stable because the rope's stiffness against the robot's mass
@@ -21,8 +27,9 @@
 //! [`SimError::BlowUp`] naming the time and the cause.
 
 use nalgebra::{Point3, Vector3};
+use rig::RigOutput;
 use robot::RobotWorld;
-use robot::control::runner::{ClosedLoop, LoopState, RunnerError};
+use robot::control::runner::{ClosedLoop, LoopState, RunnerError, StepHook};
 use robot::control::{ControlError, VelocityPoseCommand};
 use serde::Serialize;
 use std::fmt;
@@ -164,43 +171,26 @@ impl From<RunnerError> for SimError {
     }
 }
 
-/// The rig's state at the end of a control step.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+/// The rig's state after a physics step: what [`rig::Rig::step`] reported,
+/// kept as it is, with the attachment point it was given.
+#[derive(Debug, Clone, PartialEq)]
 pub struct RigSample {
-    /// Rope tension at the robot, N.
-    pub tension_robot_n: f64,
-    /// Rope tension at the springs, N.
-    pub tension_spring_n: f64,
-    /// Spring extension, m.
-    pub spring_extension_m: f64,
-    /// Spring extension rate, m/s.
-    pub spring_velocity_mps: f64,
-    /// Rope angle from the vertical, rad.
-    pub rope_angle_rad: f64,
-    /// Horizontal distance attachment – guide exit, m.
-    pub radial_offset_m: f64,
-    /// Horizontal force on the robot, N (paper's F_ε,r).
-    pub radial_error_n: f64,
-    /// Tension minus the vertical force, N (paper's F_ε,z).
-    pub vertical_error_n: f64,
+    /// The rig's output of the step (forces, tensions, spring, rope angle,
+    /// radial offset, the paper's error forces, gantry, slack, events).
+    pub output: RigOutput,
+    /// Attachment point the rig was advanced to, world frame, m.
+    pub attachment_world_m: Vector3<f64>,
+}
+
+impl RigSample {
     /// Vertical force of the rope on the robot (the offload), N.
-    pub offload_n: f64,
-    /// Rope force on the robot, world frame, N.
-    pub force_on_robot_world_n: [f64; 3],
-    /// Guide exit, world frame, m.
-    pub guide_exit_world_m: [f64; 3],
-    /// Attachment point, world frame, m.
-    pub attachment_world_m: [f64; 3],
-    /// Gantry position, world x–y, m.
-    pub gantry_position_m: [f64; 2],
-    /// Gantry velocity, world x–y, m/s.
-    pub gantry_velocity_mps: [f64; 2],
-    /// Rope slack.
-    pub rope_slack: bool,
+    pub fn offload_n(&self) -> f64 {
+        self.output.force_on_robot_world_n.z
+    }
 }
 
 /// One control step of a run (state at the end of the control period).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct StepRecord {
     /// Simulation time, s.
     pub t_s: f64,
@@ -228,12 +218,13 @@ pub struct StepRecord {
     pub joint_power_w: f64,
     /// Winding loss r_Winding over the control period, W.
     pub winding_power_w: f64,
-    /// Rig state (mode `rig` only).
+    /// Rig state after the last physics step (mode `rig` only).
     pub rig: Option<RigSample>,
     /// Foot contacts, foot order.
     pub foot_contacts: Vec<bool>,
     /// Vertical load on the ground over the control period (sum of the foot
-    /// contact forces' vertical components, averaged), N.
+    /// contact forces' vertical components after each of its physics steps,
+    /// averaged), N.
     pub ground_load_n: f64,
     /// Whether the robot has fallen.
     pub fallen: bool,
@@ -300,19 +291,176 @@ fn ground_load_n(world: &RobotWorld) -> f64 {
         .sum()
 }
 
-/// The coupled robot + rig simulation, one control step at a time.
-pub struct CoupledSim {
-    closed_loop: ClosedLoop,
+/// The rig–robot coupling: the hook the closed loop calls around every
+/// physics step ([`StepHook`]). Before a step it advances the rig to the
+/// robot's attachment state and applies the rope force and the ideal leg
+/// lifts, checking for blow-ups; after the step it samples the ground load.
+/// It keeps the per-physics-step statistics and the last rig sample.
+pub struct RigCoupling {
     rig: Option<RigLink>,
     link_lifts: Vec<LinkLift>,
     limits: BlowUpLimits,
+    slack_s: f64,
+    last_rig: Option<RigSample>,
+    stats: PhysicsStats,
+}
+
+impl RigCoupling {
+    /// The coupling of `rig` (none in mode `ideal`) and the ideal `link_lifts`
+    /// under the blow-up `limits`.
+    pub fn new(rig: Option<RigLink>, link_lifts: Vec<LinkLift>, limits: BlowUpLimits) -> Self {
+        RigCoupling {
+            rig,
+            link_lifts,
+            limits,
+            slack_s: 0.0,
+            last_rig: None,
+            stats: PhysicsStats::default(),
+        }
+    }
+
+    /// The rig and its attachment (mode `rig`).
+    pub fn rig(&self) -> Option<&RigLink> {
+        self.rig.as_ref()
+    }
+
+    /// The rig's state after the last physics step.
+    pub fn last_rig(&self) -> Option<&RigSample> {
+        self.last_rig.as_ref()
+    }
+
+    /// Per-physics-step statistics so far.
+    pub fn stats(&self) -> &PhysicsStats {
+        &self.stats
+    }
+
+    fn blow_up(t_s: f64, cause: BlowUpCause) -> SimError {
+        SimError::BlowUp {
+            t_s,
+            cause,
+            partial: None,
+        }
+    }
+
+    /// Advance the rig over one physics step to the attachment state of
+    /// `world`, apply the rope force and record the sample.
+    fn step_rig(
+        &mut self,
+        world: &mut RobotWorld,
+        t_s: f64,
+        poses: &[nalgebra::Isometry3<f64>],
+    ) -> Result<(), SimError> {
+        let Some(link) = self.rig.as_mut() else {
+            return Ok(());
+        };
+        let dt_s = world.dt_s();
+        let stats = &mut self.stats;
+        let limits = &self.limits;
+        let p = (poses[link.attachment_link] * Point3::from(link.attachment_in_link_m)).coords;
+        let v = world.point_velocity(link.attachment_link, &p);
+        let start = std::time::Instant::now();
+        let out = link.rig.step(dt_s, p, v);
+        stats.rig_wall_s += start.elapsed().as_secs_f64();
+        let out = out.map_err(|e| match e {
+            rig::RigError::Diverged { detail } => Self::blow_up(
+                t_s,
+                BlowUpCause::NonFinite {
+                    detail: format!("rig: {detail}"),
+                },
+            ),
+            other => Self::blow_up(
+                t_s,
+                BlowUpCause::RigInput {
+                    detail: other.to_string(),
+                },
+            ),
+        })?;
+        if limits.stop_at_end_stop
+            && let Some(event) = out
+                .events
+                .iter()
+                .find(|e| matches!(e, rig::RigEvent::EndStop { .. }))
+        {
+            return Err(Self::blow_up(
+                t_s,
+                BlowUpCause::EndStop {
+                    detail: event.to_string(),
+                },
+            ));
+        }
+        if out.rope_slack {
+            self.slack_s += dt_s;
+            if self.slack_s > limits.max_slack_s {
+                return Err(Self::blow_up(
+                    t_s,
+                    BlowUpCause::RopeSlack {
+                        slack_s: self.slack_s,
+                        limit_s: limits.max_slack_s,
+                    },
+                ));
+            }
+        } else {
+            self.slack_s = 0.0;
+        }
+        let f = out.force_on_robot_world_n;
+        if !f.iter().all(|x| x.is_finite()) {
+            return Err(Self::blow_up(
+                t_s,
+                BlowUpCause::NonFinite {
+                    detail: format!("rope force ({}, {}, {}) N", f.x, f.y, f.z),
+                },
+            ));
+        }
+        world.apply_external_force(link.attachment_link, p, f)?;
+        stats.rig_samples += 1;
+        stats.offload_sum_n += f.z;
+        stats.offload_min_n = stats.offload_min_n.min(f.z);
+        stats.offload_max_n = stats.offload_max_n.max(f.z);
+        stats.max_radial_offset_m = stats.max_radial_offset_m.max(out.radial_offset_m);
+        stats.max_radial_error_n = stats.max_radial_error_n.max(out.radial_error_n);
+        stats.max_vertical_error_n = stats.max_vertical_error_n.max(out.vertical_error_n.abs());
+        self.last_rig = Some(RigSample {
+            output: out,
+            attachment_world_m: p,
+        });
+        Ok(())
+    }
+}
+
+impl StepHook<SimError> for RigCoupling {
+    /// Advance the rig to the robot's attachment state, apply the rope force
+    /// and the ideal leg lifts, and check for blow-ups.
+    fn before_step(&mut self, world: &mut RobotWorld, t_s: f64) -> Result<(), SimError> {
+        self.stats.steps += 1;
+        let poses = if self.rig.is_some() || !self.link_lifts.is_empty() {
+            world.world_from_links()
+        } else {
+            Vec::new()
+        };
+        self.step_rig(world, t_s, &poses)?;
+        for lift in &self.link_lifts {
+            let c = (poses[lift.link] * Point3::from(lift.com_in_link_m)).coords;
+            world.apply_external_force(lift.link, c, Vector3::new(0.0, 0.0, lift.force_n))?;
+        }
+        Ok(())
+    }
+
+    /// Sample the ground load of the step just taken.
+    fn after_step(&mut self, world: &RobotWorld) -> Result<(), SimError> {
+        self.stats.ground_load_sum_n += ground_load_n(world);
+        self.stats.ground_samples += 1;
+        Ok(())
+    }
+}
+
+/// The coupled robot + rig simulation, one control step at a time.
+pub struct CoupledSim {
+    closed_loop: ClosedLoop,
+    coupling: RigCoupling,
     rigged_mass_kg: f64,
     world_gravity_mps2: f64,
     target_gravity_mps2: f64,
     required_offload_n: f64,
-    slack_s: f64,
-    last_rig: Option<RigSample>,
-    stats: PhysicsStats,
 }
 
 impl CoupledSim {
@@ -326,16 +474,11 @@ impl CoupledSim {
         }
         Ok(CoupledSim {
             closed_loop: built.closed_loop,
-            rig: built.rig,
-            link_lifts: built.link_lifts,
-            limits,
+            coupling: RigCoupling::new(built.rig, built.link_lifts, limits),
             rigged_mass_kg: built.rigged_mass_kg,
             world_gravity_mps2: built.world_gravity_mps2,
             target_gravity_mps2: built.target_gravity_mps2,
             required_offload_n: built.required_offload_n,
-            slack_s: 0.0,
-            last_rig: None,
-            stats: PhysicsStats::default(),
         })
     }
 
@@ -351,12 +494,12 @@ impl CoupledSim {
 
     /// The rig coupling (mode `rig`).
     pub fn rig(&self) -> Option<&RigLink> {
-        self.rig.as_ref()
+        self.coupling.rig()
     }
 
     /// Replace the rig (tests: a gantry placed off-centre).
     pub fn rig_mut(&mut self) -> Option<&mut RigLink> {
-        self.rig.as_mut()
+        self.coupling.rig.as_mut()
     }
 
     /// Simulation time, s.
@@ -396,12 +539,12 @@ impl CoupledSim {
 
     /// Per-physics-step statistics so far.
     pub fn stats(&self) -> &PhysicsStats {
-        &self.stats
+        self.coupling.stats()
     }
 
     /// The rig's state after the last physics step.
     pub fn last_rig(&self) -> Option<&RigSample> {
-        self.last_rig.as_ref()
+        self.coupling.last_rig()
     }
 
     /// Joint names, model order.
@@ -423,15 +566,6 @@ impl CoupledSim {
             .collect()
     }
 
-    /// Take the ground-load sample of the last physics step (call once at the
-    /// end of a run; the hook samples the others).
-    pub fn finish_sampling(&mut self) {
-        if self.world().time_s() > 0.0 {
-            self.stats.ground_load_sum_n += ground_load_n(self.world());
-            self.stats.ground_samples += 1;
-        }
-    }
-
     /// One control step under `command`.
     pub fn step_control(&mut self, command: &BaseCommand) -> Result<StepRecord, SimError> {
         self.closed_loop.set_command(VelocityPoseCommand {
@@ -441,25 +575,13 @@ impl CoupledSim {
             base_height_m: Some(command.base_height_m),
             pitch_rad: Some(command.pitch_rad),
         });
-        let CoupledSim {
-            closed_loop,
-            rig,
-            link_lifts,
-            limits,
-            slack_s,
-            last_rig,
-            stats,
-            ..
-        } = self;
+        let stats = self.coupling.stats();
         let ground_before = (stats.ground_load_sum_n, stats.ground_samples);
-        let record = closed_loop.step_control(|world: &mut RobotWorld, t_s: f64| {
-            pre_physics(
-                world, t_s, rig, link_lifts, limits, slack_s, last_rig, stats,
-            )
-        })?;
-        let samples = self.stats.ground_samples - ground_before.1;
+        let record = self.closed_loop.step_control(&mut self.coupling)?;
+        let stats = self.coupling.stats();
+        let samples = stats.ground_samples - ground_before.1;
         let ground_load_n = if samples > 0 {
-            (self.stats.ground_load_sum_n - ground_before.0) / samples as f64
+            (stats.ground_load_sum_n - ground_before.0) / samples as f64
         } else {
             0.0
         };
@@ -488,7 +610,7 @@ impl CoupledSim {
             tau_nm: record.tau_nm,
             joint_power_w: record.power.mechanical_w,
             winding_power_w: record.power.winding_w,
-            rig: self.last_rig,
+            rig: self.coupling.last_rig.clone(),
             foot_contacts: record.foot_contacts,
             ground_load_n,
             fallen: matches!(record.state, LoopState::Fallen { .. }),
@@ -496,113 +618,37 @@ impl CoupledSim {
     }
 }
 
-/// The hook run before every physics step: sample the ground load of the
-/// step just taken, advance the rig to the robot's attachment state, apply
-/// the rope force and the ideal leg lifts, and check for blow-ups.
-#[allow(clippy::too_many_arguments)]
-fn pre_physics(
-    world: &mut RobotWorld,
-    t_s: f64,
-    rig: &mut Option<RigLink>,
-    link_lifts: &[LinkLift],
-    limits: &BlowUpLimits,
-    slack_s: &mut f64,
-    last_rig: &mut Option<RigSample>,
-    stats: &mut PhysicsStats,
-) -> Result<(), SimError> {
-    let dt_s = world.dt_s();
-    if t_s > 0.0 {
-        stats.ground_load_sum_n += ground_load_n(world);
-        stats.ground_samples += 1;
-    }
-    stats.steps += 1;
-    let blow_up = |cause| SimError::BlowUp {
-        t_s,
-        cause,
-        partial: None,
-    };
-    let poses = if rig.is_some() || !link_lifts.is_empty() {
-        world.world_from_links()
-    } else {
-        Vec::new()
-    };
-    if let Some(link) = rig.as_mut() {
-        let p = (poses[link.attachment_link] * Point3::from(link.attachment_in_link_m)).coords;
-        let v = world.point_velocity(link.attachment_link, &p);
-        let start = std::time::Instant::now();
-        let out = link.rig.step(dt_s, p, v);
-        stats.rig_wall_s += start.elapsed().as_secs_f64();
-        let out = out.map_err(|e| match e {
-            rig::RigError::Diverged { detail } => blow_up(BlowUpCause::NonFinite {
-                detail: format!("rig: {detail}"),
-            }),
-            other => blow_up(BlowUpCause::RigInput {
-                detail: other.to_string(),
-            }),
-        })?;
-        if limits.stop_at_end_stop
-            && let Some(event) = out
-                .events
-                .iter()
-                .find(|e| matches!(e, rig::RigEvent::EndStop { .. }))
-        {
-            return Err(blow_up(BlowUpCause::EndStop {
-                detail: event.to_string(),
-            }));
-        }
-        if out.rope_slack {
-            *slack_s += dt_s;
-            if *slack_s > limits.max_slack_s {
-                return Err(blow_up(BlowUpCause::RopeSlack {
-                    slack_s: *slack_s,
-                    limit_s: limits.max_slack_s,
-                }));
-            }
-        } else {
-            *slack_s = 0.0;
-        }
-        let f = out.force_on_robot_world_n;
-        if !f.iter().all(|x| x.is_finite()) {
-            return Err(blow_up(BlowUpCause::NonFinite {
-                detail: format!("rope force ({}, {}, {}) N", f.x, f.y, f.z),
-            }));
-        }
-        world.apply_external_force(link.attachment_link, p, f)?;
-        let sample = RigSample {
-            tension_robot_n: out.tension_robot_side_n,
-            tension_spring_n: out.tension_spring_side_n,
-            spring_extension_m: out.spring_extension_m,
-            spring_velocity_mps: out.spring_velocity_mps,
-            rope_angle_rad: out.rope_angle_rad,
-            radial_offset_m: out.radial_offset_m,
-            radial_error_n: out.radial_error_n,
-            vertical_error_n: out.vertical_error_n,
-            offload_n: f.z,
-            force_on_robot_world_n: f.into(),
-            guide_exit_world_m: out.guide_exit_world_m.into(),
-            attachment_world_m: p.into(),
-            gantry_position_m: out.gantry_position_m.into(),
-            gantry_velocity_mps: out.gantry_velocity_mps.into(),
-            rope_slack: out.rope_slack,
-        };
-        stats.rig_samples += 1;
-        stats.offload_sum_n += f.z;
-        stats.offload_min_n = stats.offload_min_n.min(f.z);
-        stats.offload_max_n = stats.offload_max_n.max(f.z);
-        stats.max_radial_offset_m = stats.max_radial_offset_m.max(out.radial_offset_m);
-        stats.max_radial_error_n = stats.max_radial_error_n.max(out.radial_error_n);
-        stats.max_vertical_error_n = stats.max_vertical_error_n.max(out.vertical_error_n.abs());
-        *last_rig = Some(sample);
-    }
-    for lift in link_lifts {
-        let c = (poses[lift.link] * Point3::from(lift.com_in_link_m)).coords;
-        world.apply_external_force(lift.link, c, Vector3::new(0.0, 0.0, lift.force_n))?;
-    }
-    Ok(())
-}
-
 impl From<robot::WorldError> for SimError {
     fn from(error: robot::WorldError) -> Self {
         SimError::World(error)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::Scenario;
+    use crate::sim::{RunOptions, run_scenario};
+
+    #[test]
+    fn each_control_step_samples_the_ground_load_of_its_own_physics_steps() {
+        // The coupling samples the load after every physics step, so every
+        // control step holds exactly its own `decimation` samples and the
+        // summary's mean is the mean of the control steps' means: nothing is
+        // lagged into the next step, nothing is left for the caller to add.
+        let scenario = Scenario::builtin("magnecko-moon-rig-walk").expect("builtin");
+        let opts = RunOptions {
+            duration_s: Some(0.4),
+            ..RunOptions::default()
+        };
+        let result = run_scenario(&scenario, &opts).expect("runs");
+        let s = &result.summary;
+        assert_eq!(s.physics_steps, 10 * s.control_steps);
+        let mean_n =
+            result.series.iter().map(|r| r.ground_load_n).sum::<f64>() / result.series.len() as f64;
+        let summary_n = s.effective_gravity_mps2 * s.rigged_mass_kg;
+        assert!(
+            (mean_n - summary_n).abs() < 1e-9 * summary_n.abs(),
+            "per-step mean {mean_n} N, summary {summary_n} N"
+        );
     }
 }

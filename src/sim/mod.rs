@@ -25,14 +25,13 @@ pub mod switches;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde::Serialize;
 use thiserror::Error;
 
 use crate::record::RecordError;
 use crate::scenario::Scenario;
 
 pub use build::{BuiltSim, build_sim};
-pub use coupled::{BlowUpCause, BlowUpLimits, CoupledSim, RigSample, StepRecord};
+pub use coupled::{BlowUpCause, BlowUpLimits, CoupledSim, RigCoupling, RigSample, StepRecord};
 pub use metrics::Summary;
 
 /// Name of the summary file a run writes into its output folder.
@@ -179,7 +178,7 @@ impl RunOptions {
 }
 
 /// The outcome of a run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone)]
 pub struct RunResult {
     /// The summary (also written as `summary.json`).
     pub summary: Summary,
@@ -271,7 +270,6 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
         }
     }
     let wall_s = start.elapsed().as_secs_f64();
-    sim.finish_sampling();
     let mut summary = accumulator.finish(&sim, wall_s);
     if let Some((t_s, cause)) = &failure {
         summary.blow_up = Some(metrics::BlowUpSummary {

@@ -142,20 +142,21 @@ impl TimeseriesWriter {
         push(r.power_w());
         match &r.rig {
             Some(s) => {
+                let o = &s.output;
                 for x in [
-                    s.tension_robot_n,
-                    s.tension_spring_n,
-                    s.spring_extension_m,
-                    s.spring_velocity_mps,
-                    s.rope_angle_rad,
-                    s.radial_offset_m,
-                    s.radial_error_n,
-                    s.vertical_error_n,
-                    s.offload_n,
-                    s.gantry_position_m[0],
-                    s.gantry_position_m[1],
-                    s.gantry_velocity_mps[0],
-                    s.gantry_velocity_mps[1],
+                    o.tension_robot_side_n,
+                    o.tension_spring_side_n,
+                    o.spring_extension_m,
+                    o.spring_velocity_mps,
+                    o.rope_angle_rad,
+                    o.radial_offset_m,
+                    o.radial_error_n,
+                    o.vertical_error_n,
+                    s.offload_n(),
+                    o.gantry_position_m.x,
+                    o.gantry_position_m.y,
+                    o.gantry_velocity_mps.x,
+                    o.gantry_velocity_mps.y,
                 ] {
                     push(x);
                 }

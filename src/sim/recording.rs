@@ -62,15 +62,16 @@ impl SimRecorder {
             .link_poses
             .extend(sim.world().world_from_links().into_iter().enumerate());
         if let Some(s) = &r.rig {
-            let f = Vector3::from(s.force_on_robot_world_n);
+            let o = &s.output;
             frame.rope = Some(RopeFrame {
-                guide_exit_world_m: Point3::from(s.guide_exit_world_m),
+                guide_exit_world_m: Point3::from(o.guide_exit_world_m),
                 attachment_world_m: Point3::from(s.attachment_world_m),
-                tension_n: s.tension_robot_n,
-                error_force_world_n: f - Vector3::new(0.0, 0.0, self.required_offload_n),
-                spring_extension_m: s.spring_extension_m,
+                tension_n: o.tension_robot_side_n,
+                error_force_world_n: o.force_on_robot_world_n
+                    - Vector3::new(0.0, 0.0, self.required_offload_n),
+                spring_extension_m: o.spring_extension_m,
             });
-            frame.gantry_position_m = Some(s.gantry_position_m);
+            frame.gantry_position_m = Some(o.gantry_position_m.into());
         }
         frame.scalars.extend([
             ("power/total_w", r.power_w()),

@@ -7,8 +7,10 @@
 //!    foot contacts, the operator's command, the configured gravity);
 //! 2. call the controller (the first call is preceded by [`Controller::reset`]);
 //! 3. for each of the `decimation` physics steps (decimation = control period / dt):
-//!    call the caller's `pre_physics(world, t)` hook (external forces such as the
-//!    rope), set the joint command and step the physics. The joint torque is
+//!    call the caller's [`StepHook::before_step`] (external forces such as the
+//!    rope), set the joint command, step the physics and call
+//!    [`StepHook::after_step`] (samples of the step just taken). The joint
+//!    torque is
 //!
 //!    τ = kp_j (q*_j − q_j) − kd_j q̇_j + τ_ff,j + g_leg,j(q),
 //!
@@ -274,6 +276,34 @@ pub fn planar_velocity(
     }
 }
 
+/// What [`ClosedLoop::step_control`] calls around every physics step: the
+/// caller's coupling of the robot to the world outside it (the rig, test
+/// forces). An error from either method ends the control step with it.
+///
+/// A closure `FnMut(&mut RobotWorld, f64) -> Result<(), E>` is a hook that
+/// acts before each step only.
+pub trait StepHook<E> {
+    /// Before the physics step from `t_s`: apply external forces here (they
+    /// last one step).
+    fn before_step(&mut self, world: &mut RobotWorld, t_s: f64) -> Result<(), E>;
+
+    /// After the physics step, with `world` at its end (contact forces,
+    /// joint state of the step just taken). Default: nothing.
+    fn after_step(&mut self, world: &RobotWorld) -> Result<(), E> {
+        let _ = world;
+        Ok(())
+    }
+}
+
+impl<E, F> StepHook<E> for F
+where
+    F: FnMut(&mut RobotWorld, f64) -> Result<(), E>,
+{
+    fn before_step(&mut self, world: &mut RobotWorld, t_s: f64) -> Result<(), E> {
+        self(world, t_s)
+    }
+}
+
 /// The closed loop: world + controller + actuator layer.
 pub struct ClosedLoop {
     world: RobotWorld,
@@ -382,22 +412,23 @@ impl ClosedLoop {
 
     /// One control step with no external forces.
     pub fn step(&mut self) -> Result<ControlRecord, RunnerError> {
-        self.step_control(|_, _| Ok::<(), RunnerError>(()))
+        self.step_control(&mut |_: &mut RobotWorld, _: f64| Ok::<(), RunnerError>(()))
     }
 
-    /// One control step: controller, then `decimation` physics steps, each preceded by
-    /// `pre_physics(world, t_s)` (apply external forces there; they last one step).
-    pub fn step_control<E, F>(&mut self, mut pre_physics: F) -> Result<ControlRecord, E>
+    /// One control step: controller, then `decimation` physics steps, each
+    /// preceded by `hook.before_step(world, t_s)` (apply external forces
+    /// there; they last one step) and followed by `hook.after_step(world)`.
+    pub fn step_control<E, H>(&mut self, hook: &mut H) -> Result<ControlRecord, E>
     where
         E: From<RunnerError>,
-        F: FnMut(&mut RobotWorld, f64) -> Result<(), E>,
+        H: StepHook<E> + ?Sized,
     {
         let targets = self.control().map_err(E::from)?;
         let g_comp = Vector3::from(self.params.compensation_gravity_mps2);
         let mut power_sum = PowerSample::default();
         for _ in 0..self.decimation {
             let t_now = self.world.time_s();
-            pre_physics(&mut self.world, t_now)?;
+            hook.before_step(&mut self.world, t_now)?;
             let mut tau_ff =
                 leg_gravity_torques(self.world.model(), &self.world.world_from_links(), &g_comp);
             for (ff, target) in tau_ff.iter_mut().zip(&targets.tau_ff_nm) {
@@ -411,6 +442,7 @@ impl ClosedLoop {
                 .set_command(command)
                 .map_err(|e| E::from(e.into()))?;
             self.world.step().map_err(|e| E::from(e.into()))?;
+            hook.after_step(&self.world)?;
             let s = power_sample(
                 self.world.joint_torques(),
                 self.world.joint_velocities_radps(),
@@ -617,7 +649,7 @@ mod tests {
         // vertical acceleration ≈ 2 g (closed form), so after 0.1 s v_z ≈ 1.96 m/s
         let weight = magnecko::model().mass_properties().total_mass_kg * 9.81;
         for _ in 0..5 {
-            l.step_control(|w, t| {
+            l.step_control(&mut |w: &mut RobotWorld, t: f64| {
                 times.push(t);
                 let p = w.world_from_base().translation.vector;
                 w.apply_external_force(0, p, Vector3::new(0.0, 0.0, 3.0 * weight))
@@ -633,6 +665,37 @@ mod tests {
         );
         let (v, _) = l.world().base_twist();
         assert!((v.z - 2.0 * 9.81 * 0.1).abs() < 0.15, "v_z = {}", v.z);
+    }
+
+    #[test]
+    fn after_step_follows_every_physics_step_with_the_world_at_its_end() {
+        struct Times {
+            before: Vec<f64>,
+            after: Vec<f64>,
+        }
+        impl StepHook<RunnerError> for Times {
+            fn before_step(&mut self, _: &mut RobotWorld, t_s: f64) -> Result<(), RunnerError> {
+                assert_eq!(self.before.len(), self.after.len(), "before twice");
+                self.before.push(t_s);
+                Ok(())
+            }
+            fn after_step(&mut self, world: &RobotWorld) -> Result<(), RunnerError> {
+                self.after.push(world.time_s());
+                Ok(())
+            }
+        }
+        let mut l = lp(9.81, HoldParams::default());
+        let mut hook = Times {
+            before: Vec::new(),
+            after: Vec::new(),
+        };
+        for _ in 0..3 {
+            l.step_control(&mut hook).unwrap();
+        }
+        assert_eq!(hook.after.len(), 3 * l.decimation());
+        for (b, a) in hook.before.iter().zip(&hook.after) {
+            assert!((a - b - l.world().dt_s()).abs() < 1e-12, "{b} -> {a}");
+        }
     }
 
     #[test]
@@ -667,7 +730,7 @@ mod tests {
         let mut l = lp(9.81, HoldParams::default());
         l.step().unwrap();
         let err = l
-            .step_control(|w, _| {
+            .step_control(&mut |w: &mut RobotWorld, _: f64| {
                 let p = w.world_from_base().translation.vector;
                 // 3e4 N on 15 kg for the 20 ms control period: ≈ 40 m/s, past the
                 // 20 m/s limit (a far larger push, 1e8 N, overflows inside the
