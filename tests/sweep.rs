@@ -184,7 +184,6 @@ fn an_invalid_axis_value_stops_the_sweep_before_any_run() {
 #[test]
 fn every_example_study_expands_to_valid_runs_with_known_plot_columns() {
     let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/studies");
-    let metrics = offload_twin::gap::metrics::metric_names();
     let mut count = 0;
     for entry in std::fs::read_dir(&studies).unwrap() {
         let path = entry.unwrap().path();
@@ -205,7 +204,8 @@ fn every_example_study_expands_to_valid_runs_with_known_plot_columns() {
                 .chain(Some(&plot.x).filter(|x| !x.is_empty()))
             {
                 assert!(
-                    metrics.contains(col) || study.axis_paths().contains(col),
+                    offload_twin::figures::Figure::from_name(col).is_ok()
+                        || study.axis_paths().contains(col),
                     "{}: plot column `{col}` is neither a metric nor an axis",
                     path.display()
                 );

@@ -9,6 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use crate::figures::Figure;
 use crate::scenario::{OverrideArgs, Scenario};
 use crate::sim::{self, RunOptions, SimError, Summary};
 
@@ -32,14 +33,22 @@ pub struct RunArgs {
     pub overrides: OverrideArgs,
 }
 
-/// The summary as a short table, one quantity per line.
+/// `value` with `decimals` decimals and the unit of `figure` (from the
+/// figure registry).
+fn with_unit(figure: Figure, value: f64, decimals: usize) -> String {
+    format!("{value:.decimals$} {}", figure.unit())
+}
+
+/// The summary as a short table, one quantity per line; the figures carry
+/// their units from [`crate::figures`].
 pub fn summary_table(s: &Summary) -> String {
+    use Figure as F;
     let mut rows: Vec<(&str, String)> = vec![
         (
             "scenario",
             format!("{} ({}, {})", s.scenario, s.mode, s.controller),
         ),
-        ("duration", format!("{:.3} s", s.duration_s)),
+        ("duration", with_unit(F::DurationS, s.duration_s, 3)),
         (
             "fell",
             match s.fall_time_s {
@@ -50,15 +59,18 @@ pub fn summary_table(s: &Summary) -> String {
         (
             "mean power",
             format!(
-                "{:.2} W (joint {:.2} W, winding {:.2} W)",
-                s.mean_power_w, s.mean_joint_power_w, s.mean_winding_power_w
+                "{} (joint {}, winding {})",
+                with_unit(F::MeanPowerW, s.mean_power_w, 2),
+                with_unit(F::MeanJointPowerW, s.mean_joint_power_w, 2),
+                with_unit(F::MeanWindingPowerW, s.mean_winding_power_w, 2)
             ),
         ),
         (
             "velocity error",
             format!(
-                "{:.3} ± {:.3} m/s",
-                s.velocity_error_mean_mps, s.velocity_error_std_mps
+                "{:.3} ± {}",
+                s.velocity_error_mean_mps,
+                with_unit(F::VelocityErrorStdMps, s.velocity_error_std_mps, 3)
             ),
         ),
         (
@@ -71,8 +83,9 @@ pub fn summary_table(s: &Summary) -> String {
         (
             "effective gravity",
             format!(
-                "{:.3} m/s² (target {:.3})",
-                s.effective_gravity_mps2, s.target_gravity_mps2
+                "{} (target {:.3})",
+                with_unit(F::EffectiveGravityMps2, s.effective_gravity_mps2, 3),
+                s.target_gravity_mps2
             ),
         ),
     ];
@@ -81,19 +94,23 @@ pub fn summary_table(s: &Summary) -> String {
             (
                 "offload",
                 format!(
-                    "mean {:.2} N, min {:.2} N, max {:.2} N (required {:.2} N)",
-                    s.mean_offload_n, s.min_offload_n, s.max_offload_n, s.required_offload_n
+                    "mean {}, min {}, max {} (required {})",
+                    with_unit(F::MeanOffloadN, s.mean_offload_n, 2),
+                    with_unit(F::MinOffloadN, s.min_offload_n, 2),
+                    with_unit(F::MaxOffloadN, s.max_offload_n, 2),
+                    with_unit(F::RequiredOffloadN, s.required_offload_n, 2)
                 ),
             ),
             (
                 "max radial offset r",
-                format!("{:.4} m", s.max_radial_offset_m),
+                with_unit(F::MaxRadialOffsetM, s.max_radial_offset_m, 4),
             ),
             (
                 "max F_r / |F_z|",
                 format!(
-                    "{:.3} N / {:.3} N",
-                    s.max_radial_error_n, s.max_vertical_error_n
+                    "{} / {}",
+                    with_unit(F::MaxRadialErrorN, s.max_radial_error_n, 3),
+                    with_unit(F::MaxVerticalErrorN, s.max_vertical_error_n, 3)
                 ),
             ),
         ]);

@@ -94,8 +94,7 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<sweep::SweepReport> {
         retry_failed: args.retry_failed,
         progress: !args.quiet,
     };
-    let metrics = crate::gap::metrics::metric_names();
-    let report = sweep::run_sweep(&study, runs, &metrics, &out, &opts, simulate)?;
+    let report = sweep::run_sweep(&study, runs, &out, &opts, simulate)?;
     if shard.is_whole() && !study.plots.is_empty() {
         let results = sweep::Results::read(&report.results, study.axes.len())?;
         let title = if study.description.is_empty() {

@@ -5,26 +5,23 @@
 //!
 //! - [`environments`] derives the ideal run and the ablations from a rig
 //!   scenario;
-//! - [`metrics`] reduces each run to named figures (shared with `sweep`);
-//! - [`reward`] sums the paper's reward terms with gravity-scaled weights;
+//! - [`crate::figures`] reduces each run to its figures (shared with
+//!   `sweep`), the paper's reward terms among them;
 //! - [`report`] writes `gap.json`, `gap.md` and the overlay plots.
 //!
 //! Usage and the meaning of each figure: `docs/gap.md`.
 
-pub mod metrics;
 pub mod report;
-pub mod reward;
 
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
-use serde::Serialize;
 use thiserror::Error;
 
 use crate::calibrate::plan::SimModel;
+use crate::figures::{Figure, Figures};
 use crate::scenario::{Environment, Scenario};
 use crate::sim::{RecordTarget, RunOptions, RunResult, SimError};
-use crate::sweep::Metrics;
 
 /// Entity prefix of the ideal run in the shared recording.
 pub const IDEAL_PREFIX: &str = "ideal";
@@ -175,20 +172,26 @@ pub struct GapOptions {
 }
 
 /// One run of the study and its figures.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone)]
 pub struct RunFigures {
-    /// The figures (NaN as null in JSON).
-    pub metrics: Metrics,
+    /// The figures; `None` when the run failed before it produced any.
+    pub figures: Option<Figures>,
     /// Set when the run stopped early (blow-up): the figures are of the run
     /// up to then.
     pub error: Option<String>,
-    /// The per-step series (not serialized).
-    #[serde(skip)]
+    /// The run itself (series, model).
     pub result: Option<RunResult>,
 }
 
+impl RunFigures {
+    /// The value of `figure`; NaN when the run has no figures.
+    pub fn get(&self, figure: Figure) -> f64 {
+        self.figures.map_or(f64::NAN, |f| f.get(figure))
+    }
+}
+
 /// One ablation: the rig with `switch` off.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone)]
 pub struct Ablation {
     /// The `rig.switches` field switched off (or `all_off`).
     pub switch: String,
@@ -196,16 +199,16 @@ pub struct Ablation {
     pub label: String,
     /// The rig run with that imperfection off.
     pub rig: RunFigures,
-    /// Its part of the gap, per metric: rig − this run (how much the figure
-    /// moves because of the imperfection).
-    pub effect: Metrics,
-    /// `effect / (rig − ideal)` per metric: the share of the gap that this
-    /// imperfection explains (null where the gap is zero or not a number).
-    pub share_of_gap: Metrics,
+    /// Its part of the gap, per figure: rig − this run (how much the figure
+    /// moves because of the imperfection); `None` when the run failed.
+    pub effect: Option<Figures>,
+    /// `effect / (rig − ideal)` per figure: the share of the gap that this
+    /// imperfection explains (NaN where the gap is zero or not a number).
+    pub share_of_gap: Option<Figures>,
 }
 
 /// Everything `gap` found.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone)]
 pub struct GapResult {
     /// The rig scenario's name.
     pub scenario: String,
@@ -215,8 +218,8 @@ pub struct GapResult {
     pub ideal: RunFigures,
     /// (b) the rig run.
     pub rig: RunFigures,
-    /// rig − ideal, per metric.
-    pub difference: Metrics,
+    /// rig − ideal, per figure.
+    pub difference: Figures,
     /// One per imperfection, then `all_off`.
     pub ablations: Vec<Ablation>,
 }
@@ -226,7 +229,7 @@ pub struct GapResult {
 fn run_one(scenario: &Scenario, opts: &RunOptions) -> Result<RunFigures, SimError> {
     match crate::sim::run_scenario(scenario, opts) {
         Ok(result) => Ok(RunFigures {
-            metrics: metrics::run_metrics(scenario, &result),
+            figures: Some(Figures::of_run(scenario, &result)),
             error: None,
             result: Some(result),
         }),
@@ -235,7 +238,7 @@ fn run_one(scenario: &Scenario, opts: &RunOptions) -> Result<RunFigures, SimErro
             cause,
             partial: Some(partial),
         }) => Ok(RunFigures {
-            metrics: metrics::run_metrics(scenario, &partial),
+            figures: Some(Figures::of_run(scenario, &partial)),
             error: Some(format!("simulation stopped at t = {t_s:.4} s: {cause}")),
             result: Some(*partial),
         }),
@@ -321,25 +324,31 @@ pub fn run_gap(envs: &Environments, opts: &GapOptions) -> Result<GapResult, GapE
     };
     let ideal = take("ideal")?;
     let rig = take("rig")?;
-    let difference = metrics::difference(&ideal.metrics, &rig.metrics);
+    let (Some(ideal_figures), Some(rig_figures)) = (ideal.figures, rig.figures) else {
+        return Err(GapError::Output {
+            path: opts.out_dir.clone(),
+            message: "the ideal or the rig run reported no figures".to_owned(),
+        });
+    };
+    let difference = ideal_figures.to(&rig_figures);
     let ablations = envs
         .ablations
         .iter()
         .zip(ablation_outcomes)
         .map(|((switch, label, _), outcome)| {
             let figures = outcome.unwrap_or_else(|e| RunFigures {
-                metrics: Metrics::new(),
+                figures: None,
                 error: Some(e.to_string()),
                 result: None,
             });
-            let effect = metrics::difference(&figures.metrics, &rig.metrics);
-            let share_of_gap = effect
-                .iter()
-                .map(|(k, e)| {
-                    let gap = difference.get(k).copied().unwrap_or(f64::NAN);
-                    (k.clone(), share(*e, gap))
-                })
-                .collect();
+            let effect = figures.figures.map(|f| f.to(&rig_figures));
+            let share_of_gap = effect.map(|effect| {
+                let mut out = Figures::nan();
+                for (figure, e) in effect.iter() {
+                    out.set(figure, share(e, difference.get(figure)));
+                }
+                out
+            });
             Ablation {
                 switch: switch.clone(),
                 label: label.clone(),
@@ -366,12 +375,6 @@ pub fn share(effect: f64, gap: f64) -> f64 {
     } else {
         f64::NAN
     }
-}
-
-/// The figures of `result` for `Path`-free callers (sweep): every metric of a
-/// run of `scenario`.
-pub fn figures(scenario: &Scenario, result: &RunResult) -> Metrics {
-    metrics::run_metrics(scenario, result)
 }
 
 /// Default output folder of `gap` for a scenario: `runs/gap/<name>`.

@@ -5,25 +5,24 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::metrics::{all_specs, spec};
 use super::{GapError, GapResult, RunFigures};
+use crate::figures::{FIGURES, Figure, Figures};
 use crate::plot::{Series, Style, xy_chart};
 use crate::sim::StepRecord;
-use crate::sweep::Metrics;
 
 /// JSON file name.
 pub const JSON_FILE: &str = "gap.json";
 /// Markdown file name.
 pub const MARKDOWN_FILE: &str = "gap.md";
 
-/// The metrics the attribution table shows (one column each).
-pub const ATTRIBUTED: &[&str] = &[
-    "mean_power_w",
-    "velocity_error_mean_mps",
-    "base_height_mean_m",
-    "gait_frequency_hz",
-    "effective_gravity_mps2",
-    "reward_total_power",
+/// The figures the attribution table shows (one column each).
+pub const ATTRIBUTED: &[Figure] = &[
+    Figure::MeanPowerW,
+    Figure::VelocityErrorMeanMps,
+    Figure::BaseHeightMeanM,
+    Figure::GaitFrequencyHz,
+    Figure::EffectiveGravityMps2,
+    Figure::RewardTotalPower,
 ];
 
 /// The paper's reward-table terms that are not computed, and why.
@@ -38,22 +37,16 @@ pub const UNAVAILABLE_REWARD_TERMS: &[(&str, &str)] = &[
     ),
 ];
 
-/// NaN and ±∞ as JSON null.
-fn json_metrics(m: &Metrics) -> serde_json::Value {
-    serde_json::Value::Object(
-        m.iter()
-            .map(|(k, v)| {
-                let value = serde_json::Number::from_f64(*v)
-                    .map(serde_json::Value::Number)
-                    .unwrap_or(serde_json::Value::Null);
-                (k.clone(), value)
-            })
-            .collect(),
+/// Figures as a JSON object (NaN and ±∞ as null); none as `{}`.
+fn json_figures(f: Option<&Figures>) -> serde_json::Value {
+    f.map_or_else(
+        || serde_json::Value::Object(serde_json::Map::new()),
+        Figures::to_json,
     )
 }
 
 fn json_run(run: &RunFigures) -> serde_json::Value {
-    let mut v = json_metrics(&run.metrics);
+    let mut v = json_figures(run.figures.as_ref());
     if let (serde_json::Value::Object(map), Some(e)) = (&mut v, &run.error) {
         map.insert("error".to_owned(), serde_json::Value::String(e.clone()));
     }
@@ -67,15 +60,15 @@ pub fn json(result: &GapResult) -> serde_json::Value {
         "target_gravity_mps2": result.target_gravity_mps2,
         "ideal": json_run(&result.ideal),
         "rig": json_run(&result.rig),
-        "difference": json_metrics(&result.difference),
+        "difference": json_figures(Some(&result.difference)),
         "ablations": result.ablations.iter().map(|a| serde_json::json!({
             "switch": a.switch,
             "label": a.label,
             "rig": json_run(&a.rig),
-            "effect": json_metrics(&a.effect),
-            "share_of_gap": json_metrics(&a.share_of_gap),
+            "effect": json_figures(a.effect.as_ref()),
+            "share_of_gap": json_figures(a.share_of_gap.as_ref()),
         })).collect::<Vec<_>>(),
-        "metrics": all_specs().iter().map(|s| serde_json::json!({
+        "metrics": FIGURES.iter().map(|s| serde_json::json!({
             "name": s.name, "doc": s.doc,
         })).collect::<Vec<_>>(),
         "unavailable_reward_terms": UNAVAILABLE_REWARD_TERMS.iter().map(|(t, why)| {
@@ -98,10 +91,6 @@ pub fn fmt_num(x: f64) -> String {
     }
     let decimals = (3 - mag).max(0) as usize;
     format!("{x:.decimals$}")
-}
-
-fn get(m: &Metrics, k: &str) -> f64 {
-    m.get(k).copied().unwrap_or(f64::NAN)
 }
 
 /// The `gap.md` text.
@@ -129,18 +118,15 @@ pub fn markdown(result: &GapResult) -> String {
         let _ = writeln!(md, "- {line}");
     }
     md.push_str("\n## Every figure\n\n| metric | ideal | rig | difference | what |\n| --- | ---: | ---: | ---: | --- |\n");
-    for s in all_specs() {
-        let (a, b) = (
-            get(&result.ideal.metrics, s.name),
-            get(&result.rig.metrics, s.name),
-        );
+    for s in FIGURES {
+        let (a, b) = (result.ideal.get(s.figure), result.rig.get(s.figure));
         let _ = writeln!(
             md,
             "| `{}` | {} | {} | {} | {} |",
             s.name,
             fmt_num(a),
             fmt_num(b),
-            fmt_num(get(&result.difference, s.name)),
+            fmt_num(result.difference.get(s.figure)),
             s.doc.replace('|', "\\|")
         );
     }
@@ -162,14 +148,14 @@ pub fn markdown(result: &GapResult) -> String {
         md.push('\n');
         let _ = write!(md, "| *gap (rig − ideal)* |");
         for k in ATTRIBUTED {
-            let _ = write!(md, " {} |", fmt_num(get(&result.difference, k)));
+            let _ = write!(md, " {} |", fmt_num(result.difference.get(*k)));
         }
         md.push('\n');
         for a in &result.ablations {
             let _ = write!(md, "| {} (`{}`) |", a.label, a.switch);
             for k in ATTRIBUTED {
-                let e = get(&a.effect, k);
-                let share = get(&a.share_of_gap, k);
+                let e = a.effect.map_or(f64::NAN, |f| f.get(*k));
+                let share = a.share_of_gap.map_or(f64::NAN, |f| f.get(*k));
                 if share.is_finite() {
                     let _ = write!(md, " {} ({:.0} %) |", fmt_num(e), 100.0 * share);
                 } else {
@@ -196,8 +182,8 @@ pub fn markdown(result: &GapResult) -> String {
 
 /// Short sentences generated from the numbers.
 pub fn interpretation(result: &GapResult) -> Vec<String> {
-    let ideal = &result.ideal.metrics;
-    let rig = &result.rig.metrics;
+    let ideal = &result.ideal;
+    let rig = &result.rig;
     let mut lines = Vec::new();
     let pct = |a: f64, b: f64| {
         if a.abs() > 1e-12 {
@@ -206,7 +192,7 @@ pub fn interpretation(result: &GapResult) -> Vec<String> {
             String::new()
         }
     };
-    let (pa, pb) = (get(ideal, "mean_power_w"), get(rig, "mean_power_w"));
+    let (pa, pb) = (ideal.get(Figure::MeanPowerW), rig.get(Figure::MeanPowerW));
     if pa.is_finite() && pb.is_finite() {
         lines.push(format!(
             "Mean power is {} W on the rig against {} W in ideal target gravity{}.",
@@ -216,8 +202,8 @@ pub fn interpretation(result: &GapResult) -> Vec<String> {
         ));
     }
     let (ga, gb) = (
-        get(ideal, "effective_gravity_mps2"),
-        get(rig, "effective_gravity_mps2"),
+        ideal.get(Figure::EffectiveGravityMps2),
+        rig.get(Figure::EffectiveGravityMps2),
     );
     if ga.is_finite() && gb.is_finite() {
         lines.push(format!(
@@ -229,8 +215,8 @@ pub fn interpretation(result: &GapResult) -> Vec<String> {
         ));
     }
     let (va, vb) = (
-        get(ideal, "velocity_error_mean_mps"),
-        get(rig, "velocity_error_mean_mps"),
+        ideal.get(Figure::VelocityErrorMeanMps),
+        rig.get(Figure::VelocityErrorMeanMps),
     );
     if va.is_finite() && vb.is_finite() {
         lines.push(format!(
@@ -240,37 +226,37 @@ pub fn interpretation(result: &GapResult) -> Vec<String> {
         ));
     }
     let (fa, fb) = (
-        get(ideal, "gait_frequency_hz"),
-        get(rig, "gait_frequency_hz"),
+        ideal.get(Figure::GaitFrequencyHz),
+        rig.get(Figure::GaitFrequencyHz),
     );
     if fa.is_finite() && fb.is_finite() {
         lines.push(format!(
             "Gait frequency: {} Hz on the rig, {} Hz ideal; duty factor {} against {}.",
             fmt_num(fb),
             fmt_num(fa),
-            fmt_num(get(rig, "duty_factor")),
-            fmt_num(get(ideal, "duty_factor"))
+            fmt_num(rig.get(Figure::DutyFactor)),
+            fmt_num(ideal.get(Figure::DutyFactor))
         ));
     }
-    let fr = get(rig, "max_radial_error_n");
+    let fr = rig.get(Figure::MaxRadialErrorN);
     if fr.is_finite() {
         lines.push(format!(
             "The rope pushes the robot sideways with up to {} N (F_r) at up to {} m radial \
              offset; the offload ranges over {} N around a required {} N.",
             fmt_num(fr),
-            fmt_num(get(rig, "max_radial_offset_m")),
-            fmt_num(get(rig, "offload_range_n")),
-            fmt_num(get(rig, "required_offload_n"))
+            fmt_num(rig.get(Figure::MaxRadialOffsetM)),
+            fmt_num(rig.get(Figure::OffloadRangeN)),
+            fmt_num(rig.get(Figure::RequiredOffloadN))
         ));
     }
     for (which, m) in [("ideal", ideal), ("rig", rig)] {
-        if get(m, "fell") > 0.5 {
+        if m.get(Figure::Fell) > 0.5 {
             lines.push(format!("The robot fell in the {which} run."));
         }
     }
     // The largest contributors to the power and reward gaps.
-    for key in ["mean_power_w", "reward_total_power"] {
-        let gap = get(&result.difference, key);
+    for key in [Figure::MeanPowerW, Figure::RewardTotalPower] {
+        let gap = result.difference.get(key);
         if !gap.is_finite() || gap.abs() < 1e-9 {
             continue;
         }
@@ -278,12 +264,12 @@ pub fn interpretation(result: &GapResult) -> Vec<String> {
             .ablations
             .iter()
             .filter(|a| a.switch != super::ALL_OFF)
-            .map(|a| (a.label.as_str(), get(&a.effect, key)))
+            .map(|a| (a.label.as_str(), a.effect.map_or(f64::NAN, |f| f.get(key))))
             .filter(|(_, e)| e.is_finite())
             .collect();
         ranked.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
         if let Some((label, effect)) = ranked.first() {
-            let name = spec(key).map_or(key, |s| s.name);
+            let name = key.name();
             let second = ranked
                 .get(1)
                 .map(|(l, e)| format!(", then {l} ({})", fmt_num(*e)))
@@ -296,7 +282,7 @@ pub fn interpretation(result: &GapResult) -> Vec<String> {
             ));
         }
         if let Some(all) = result.ablations.iter().find(|a| a.switch == super::ALL_OFF) {
-            let residual = get(&all.rig.metrics, key) - get(ideal, key);
+            let residual = all.rig.get(key) - ideal.get(key);
             if residual.is_finite() {
                 lines.push(format!(
                     "With every imperfection off, `{key}` still differs from ideal by {} \

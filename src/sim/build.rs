@@ -8,6 +8,8 @@
 //! is on). The resulting total is the *rigged mass* m that the required
 //! offload m·(g_E − g_target) and the effective gravity refer to.
 
+use std::sync::Arc;
+
 use nalgebra::{Isometry3, Point3, Vector3};
 use rig::Rig;
 use robot::actuator::{ActuatorModel, ActuatorParams};
@@ -42,6 +44,9 @@ pub struct RigLink {
 
 /// Everything a coupled run needs, built from a scenario.
 pub struct BuiltSim {
+    /// The robot model as the scenario modifies it, before fixed joints are
+    /// merged (the figures' forward kinematics and joint limits).
+    pub model: Arc<RobotModel>,
     /// The robot's closed loop (world + controller + actuator layer).
     pub closed_loop: ClosedLoop,
     /// The rig (mode `rig`), `None` in mode `ideal`.
@@ -321,6 +326,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
         other => SimError::Runner(other),
     })?;
     Ok(BuiltSim {
+        model: Arc::new(model),
         closed_loop,
         rig,
         link_lifts,

@@ -23,7 +23,11 @@ mod recording;
 pub mod switches;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
+
+use nalgebra::Point3;
+use robot::model::RobotModel;
 
 use thiserror::Error;
 
@@ -177,7 +181,19 @@ impl RunOptions {
     }
 }
 
-/// The outcome of a run.
+/// A foot as the figures read it: its link in [`RunResult::model`] and the
+/// foot point on it (the centre of the link's first collision shape, the
+/// link origin without one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Foot {
+    /// Link index in [`RunResult::model`].
+    pub link: usize,
+    /// Foot point in the link frame, m.
+    pub point_in_link_m: Point3<f64>,
+}
+
+/// The outcome of a run: what its figures ([`crate::figures`]) are computed
+/// from, with nothing to rebuild from files.
 #[derive(Debug, Clone)]
 pub struct RunResult {
     /// The summary (also written as `summary.json`).
@@ -186,6 +202,11 @@ pub struct RunResult {
     pub joint_names: Vec<String>,
     /// Foot link names, in the order of `foot_contacts`.
     pub foot_names: Vec<String>,
+    /// The robot model as simulated (as the scenario modified it, before
+    /// fixed joints are merged): forward kinematics and joint limits.
+    pub model: Arc<RobotModel>,
+    /// The feet, in the order of `foot_contacts`.
+    pub feet: Vec<Foot>,
     /// One record per control step (empty when `keep_series` is off).
     pub series: Vec<StepRecord>,
 }
@@ -205,9 +226,11 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
         });
     }
     let built = build_sim(scenario)?;
+    let model = Arc::clone(&built.model);
     let mut sim = CoupledSim::new(built, opts.limits)?;
     let joint_names = sim.joint_names();
     let foot_names = sim.foot_names();
+    let feet = feet_of(&model, &foot_names)?;
 
     let csv_every = scenario.output.csv_every_n_control_steps.max(1);
     let mut csv = match &opts.out_dir {
@@ -293,6 +316,8 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
         summary,
         joint_names,
         foot_names,
+        model,
+        feet,
         series,
     };
     match failure {
@@ -303,4 +328,26 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
             partial: Some(Box::new(result)),
         }),
     }
+}
+
+/// The feet named `foot_names` (links of the simulated world) in `model`.
+fn feet_of(model: &RobotModel, foot_names: &[String]) -> Result<Vec<Foot>, SimError> {
+    foot_names
+        .iter()
+        .map(|name| {
+            let link = model.link_index(name).ok_or_else(|| SimError::Build {
+                field: "robot".into(),
+                message: format!("foot link `{name}` is not a link of the robot model"),
+            })?;
+            let point_in_link_m = model.links[link]
+                .collisions
+                .first()
+                .map(|c| Point3::from(c.link_from_shape.translation.vector))
+                .unwrap_or_else(Point3::origin);
+            Ok(Foot {
+                link,
+                point_in_link_m,
+            })
+        })
+        .collect()
 }

@@ -109,7 +109,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::results::Metrics;
+    use crate::figures::{Figure, Figures};
     use crate::sweep::runner::{PreparedRun, SweepOptions, prepare, run_sweep};
     use crate::sweep::study::Study;
 
@@ -128,8 +128,13 @@ mod tests {
         .unwrap()
     }
 
-    fn fake(run: &PreparedRun) -> Result<Metrics, String> {
-        Ok([("mu".to_owned(), run.scenario.rig.guide.friction_coefficient)].into())
+    fn fake(run: &PreparedRun) -> Result<Figures, String> {
+        let mut f = Figures::nan();
+        f.set(
+            Figure::MeanPowerW,
+            run.scenario.rig.guide.friction_coefficient,
+        );
+        Ok(f)
     }
 
     #[test]
@@ -137,7 +142,6 @@ mod tests {
         let base = std::env::temp_dir().join(format!("offload-twin-merge-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&base);
         let s = study();
-        let metrics = vec!["mu".to_owned()];
         let mut dirs = Vec::new();
         for k in 0..2 {
             let shard = Shard { index: k, count: 2 };
@@ -147,12 +151,12 @@ mod tests {
                 shard,
                 ..SweepOptions::default()
             };
-            run_sweep(&s, runs, &metrics, &dir, &opts, fake).unwrap();
+            run_sweep(&s, runs, &dir, &opts, fake).unwrap();
             dirs.push(dir);
         }
         let whole = base.join("whole");
         let runs = prepare(&s, Shard::default(), &[]).unwrap();
-        run_sweep(&s, runs, &metrics, &whole, &SweepOptions::default(), fake).unwrap();
+        run_sweep(&s, runs, &whole, &SweepOptions::default(), fake).unwrap();
 
         let report = merge(&dirs, &base.join("merged")).unwrap();
         assert_eq!((report.runs, report.failed), (5, 0));
@@ -175,18 +179,9 @@ mod tests {
         let s = study();
         let mut other = study();
         other.name = "other".to_owned();
-        let metrics = vec!["mu".to_owned()];
         for (name, st) in [("a", &s), ("b", &other)] {
             let runs = prepare(st, Shard::default(), &[]).unwrap();
-            run_sweep(
-                st,
-                runs,
-                &metrics,
-                &base.join(name),
-                &SweepOptions::default(),
-                fake,
-            )
-            .unwrap();
+            run_sweep(st, runs, &base.join(name), &SweepOptions::default(), fake).unwrap();
         }
         let err = merge(&[base.join("a"), base.join("b")], &base.join("m")).unwrap_err();
         assert!(

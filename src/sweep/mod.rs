@@ -25,7 +25,7 @@ pub mod study;
 
 pub use error::SweepError;
 pub use merge::{MergeReport, merge};
-pub use results::{Header, Metrics, RESULTS_FILE, Results, ResultsWriter, Row};
+pub use results::{Header, RESULTS_FILE, Results, ResultsWriter, Row};
 pub use runner::{
     MANIFEST_FILE, Manifest, PreparedRun, Shard, SweepOptions, SweepReport, prepare, run_sweep,
 };

@@ -189,19 +189,22 @@ pub fn draw_all(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::results::{Header, Metrics};
+    use crate::figures::{Figure, Figures};
+    use crate::sweep::results::Header;
 
     fn results() -> Results {
         let header = Header {
             params: vec!["rig.gantry.mode".into(), "sim.seed".into()],
-            metrics: vec!["r_m".into()],
+            metrics: vec!["max_radial_offset_m".into()],
         };
         let mut rows = Vec::new();
         for (i, (mode, r)) in [("passive", 0.1), ("operator", 0.05), ("passive", 0.12)]
             .iter()
             .enumerate()
         {
-            let m: Result<Metrics, String> = Ok([("r_m".to_owned(), *r)].into());
+            let mut f = Figures::nan();
+            f.set(Figure::MaxRadialOffsetM, *r);
+            let m: Result<Figures, String> = Ok(f);
             rows.push(header.row(i, vec![mode.to_string(), i.to_string()], &m));
         }
         rows.push(header.row(3, vec!["motorized".into(), "3".into()], &Err("x".into())));
@@ -212,7 +215,7 @@ mod tests {
     fn unknown_columns_are_named_with_a_suggestion() {
         let spec = PlotSpec {
             x: "rig.gantry.mod".into(),
-            y: vec!["r_m".into()],
+            y: vec!["max_radial_offset_m".into()],
             group: None,
             kind: PlotKind::Scatter,
             file: None,
@@ -232,7 +235,7 @@ mod tests {
         let specs = vec![
             PlotSpec {
                 x: "rig.gantry.mode".into(),
-                y: vec!["r_m".into()],
+                y: vec!["max_radial_offset_m".into()],
                 group: None,
                 kind: PlotKind::Scatter,
                 file: Some("cat.png".into()),
@@ -240,7 +243,7 @@ mod tests {
             },
             PlotSpec {
                 x: "sim.seed".into(),
-                y: vec!["r_m".into()],
+                y: vec!["max_radial_offset_m".into()],
                 group: Some("rig.gantry.mode".into()),
                 kind: PlotKind::Line,
                 file: Some("line.png".into()),
@@ -248,7 +251,7 @@ mod tests {
             },
             PlotSpec {
                 x: String::new(),
-                y: vec!["r_m".into()],
+                y: vec!["max_radial_offset_m".into()],
                 group: None,
                 kind: PlotKind::Histogram,
                 file: Some("hist.png".into()),

@@ -3,8 +3,8 @@
 //!
 //! Columns: `run_id`, `status` (`ok` or `failed`), `error` (empty when ok),
 //! then one column per axis path (the value as given, strings unquoted), then
-//! one column per metric (empty when the run failed or the metric is not a
-//! number). Every record is one line: error messages have their line breaks
+//! one column per figure of [`crate::figures::FIGURES`], in its order (empty
+//! when the run failed or the figure is not a number). Every record is one line: error messages have their line breaks
 //! replaced, so a row cut short by a kill is the last line and is dropped on
 //! `--resume`.
 
@@ -14,6 +14,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use super::error::SweepError;
+use crate::figures::{Figure, Figures};
 
 /// Name of the results file in a sweep's output folder.
 pub const RESULTS_FILE: &str = "results.csv";
@@ -25,9 +26,6 @@ pub const FIXED_COLUMNS: [&str; 3] = ["run_id", "status", "error"];
 pub const STATUS_OK: &str = "ok";
 /// Status of a run that failed; `error` says why.
 pub const STATUS_FAILED: &str = "failed";
-
-/// The metrics of one run, by name.
-pub type Metrics = BTreeMap<String, f64>;
 
 /// One row of `results.csv`.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,7 +98,7 @@ impl Header {
         &self,
         run_id: usize,
         params: Vec<String>,
-        outcome: &Result<Metrics, String>,
+        outcome: &Result<Figures, String>,
     ) -> Row {
         match outcome {
             Ok(metrics) => Row {
@@ -111,7 +109,7 @@ impl Header {
                 metrics: self
                     .metrics
                     .iter()
-                    .map(|m| metric_cell(metrics.get(m).copied()))
+                    .map(|m| metric_cell(Figure::from_name(m).ok().map(|f| metrics.get(f))))
                     .collect(),
             },
             Err(error) => Row {
@@ -368,8 +366,15 @@ mod tests {
     fn header() -> Header {
         Header {
             params: vec!["rig.gantry.mode".into()],
-            metrics: vec!["a_n".into(), "b_w".into()],
+            metrics: vec!["mean_offload_n".into(), "mean_power_w".into()],
         }
+    }
+
+    /// Figures with `mean_offload_n` set (the others NaN).
+    fn offload(value: f64) -> Result<Figures, String> {
+        let mut f = Figures::nan();
+        f.set(Figure::MeanOffloadN, value);
+        Ok(f)
     }
 
     #[test]
@@ -378,10 +383,9 @@ mod tests {
         let path = dir.join(RESULTS_FILE);
         let h = header();
         let mut w = ResultsWriter::create(&path, &h).unwrap();
-        let ok: Result<Metrics, String> =
-            Ok([("a_n".to_owned(), 1.5), ("b_w".to_owned(), f64::NAN)].into());
+        let ok = offload(1.5);
         w.append(&h.row(0, vec!["passive".into()], &ok)).unwrap();
-        let failed: Result<Metrics, String> = Err("blew up\nat t = 1 s, \"x\"".into());
+        let failed: Result<Figures, String> = Err("blew up\nat t = 1 s, \"x\"".into());
         w.append(&h.row(1, vec!["operator, slow".into()], &failed))
             .unwrap();
         drop(w);
@@ -393,7 +397,7 @@ mod tests {
         assert_eq!(r.rows[1].status, STATUS_FAILED);
         assert_eq!(r.rows[1].error, "blew up | at t = 1 s, \"x\"");
         assert_eq!(r.rows[1].params, vec!["operator, slow"]);
-        assert_eq!(r.cell(&r.rows[0], "a_n").as_deref(), Some("1.5"));
+        assert_eq!(r.cell(&r.rows[0], "mean_offload_n").as_deref(), Some("1.5"));
         assert_eq!(
             r.cell(&r.rows[1], "rig.gantry.mode").as_deref(),
             Some("operator, slow")
@@ -406,7 +410,7 @@ mod tests {
         let path = dir.join(RESULTS_FILE);
         let h = header();
         let mut w = ResultsWriter::create(&path, &h).unwrap();
-        let ok: Result<Metrics, String> = Ok([("a_n".to_owned(), 2.0)].into());
+        let ok = offload(2.0);
         w.append(&h.row(0, vec!["passive".into()], &ok)).unwrap();
         drop(w);
         // A kill in the middle of writing row 1.
@@ -442,9 +446,9 @@ mod tests {
     #[test]
     fn latest_by_run_prefers_ok_then_the_later_row() {
         let h = header();
-        let ok: Result<Metrics, String> = Ok([("a_n".to_owned(), 1.0)].into());
-        let ok2: Result<Metrics, String> = Ok([("a_n".to_owned(), 2.0)].into());
-        let bad: Result<Metrics, String> = Err("x".into());
+        let ok = offload(1.0);
+        let ok2 = offload(2.0);
+        let bad: Result<Figures, String> = Err("x".into());
         let r = Results {
             header: h.clone(),
             rows: vec![

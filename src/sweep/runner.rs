@@ -3,8 +3,9 @@
 //! append each row to `results.csv` the moment its run finishes.
 //!
 //! The runner does not know what a run is: it is handed a function from a
-//! validated [`Scenario`] to its metrics, so the machinery is tested with a
-//! cheap stand-in and used with the coupled simulation.
+//! validated [`Scenario`] to its [`Figures`] (one `results.csv` column per
+//! figure), so the machinery is tested with a cheap stand-in and used with
+//! the coupled simulation ([`super::simulate`]).
 
 use std::collections::BTreeSet;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -17,8 +18,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
-use super::results::{Header, Metrics, RESULTS_FILE, ResultsWriter};
+use super::results::{Header, RESULTS_FILE, ResultsWriter};
 use super::study::{PlotSpec, RunSpec, Study, cell_text};
+use crate::figures::Figures;
 use crate::scenario::Scenario;
 
 /// Name of the manifest a sweep writes beside `results.csv`.
@@ -268,13 +270,12 @@ pub struct SweepReport {
 pub fn run_sweep<F>(
     study: &Study,
     runs: Vec<PreparedRun>,
-    metric_names: &[String],
     out_dir: &Path,
     opts: &SweepOptions,
     run: F,
 ) -> Result<SweepReport, SweepError>
 where
-    F: Fn(&PreparedRun) -> Result<Metrics, String> + Sync,
+    F: Fn(&PreparedRun) -> Result<Figures, String> + Sync,
 {
     std::fs::create_dir_all(out_dir).map_err(|source| SweepError::Io {
         path: out_dir.to_owned(),
@@ -287,7 +288,7 @@ where
         run_count: study.run_count(),
         shard: opts.shard,
         params: study.axis_paths(),
-        metrics: metric_names.to_vec(),
+        metrics: crate::figures::names(),
         plots: study.plots.clone(),
     };
     let header = manifest.header();
@@ -414,6 +415,7 @@ fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::figures::Figure;
     use crate::sweep::results::{Results, STATUS_FAILED};
 
     fn temp_dir(name: &str) -> PathBuf {
@@ -445,20 +447,16 @@ mod tests {
     }
 
     /// Stand-in run: a metric read from the scenario, a failure at one height.
-    fn fake(run: &PreparedRun) -> Result<Metrics, String> {
+    /// (`mean_power_w` holds the mount height, `mean_joint_power_w` the seed.)
+    fn fake(run: &PreparedRun) -> Result<Figures, String> {
         let h = run.scenario.rig.mount.mount_height_m;
         if h == 3.0 && run.scenario.sim.seed == 1 {
             return Err("stand-in failure\nsecond line".to_owned());
         }
-        Ok([
-            ("height_m".to_owned(), h),
-            ("seed".to_owned(), run.scenario.sim.seed as f64),
-        ]
-        .into())
-    }
-
-    fn metrics() -> Vec<String> {
-        vec!["height_m".into(), "seed".into()]
+        let mut f = Figures::nan();
+        f.set(Figure::MeanPowerW, h);
+        f.set(Figure::MeanJointPowerW, run.scenario.sim.seed as f64);
+        Ok(f)
     }
 
     #[test]
@@ -528,7 +526,7 @@ mod tests {
             jobs: 2,
             ..SweepOptions::default()
         };
-        let report = run_sweep(&s, runs, &metrics(), &dir, &opts, fake).unwrap();
+        let report = run_sweep(&s, runs, &dir, &opts, fake).unwrap();
         assert_eq!((report.ran, report.failed, report.skipped), (6, 1, 0));
         let results = Results::read(&dir.join(RESULTS_FILE), 2).unwrap();
         assert_eq!(results.rows.len(), 6);
@@ -552,7 +550,7 @@ mod tests {
         let s = study();
         let dir = temp_dir("panic");
         let runs = prepare(&s, Shard { index: 0, count: 3 }, &[]).unwrap();
-        let report = run_sweep(&s, runs, &metrics(), &dir, &SweepOptions::default(), |r| {
+        let report = run_sweep(&s, runs, &dir, &SweepOptions::default(), |r| {
             if r.spec.run_id == 3 {
                 panic!("boom");
             }
@@ -575,18 +573,10 @@ mod tests {
             .into_iter()
             .filter(|r| r.spec.run_id % 2 == 0)
             .collect();
-        run_sweep(&s, first, &metrics(), &dir, &SweepOptions::default(), fake).unwrap();
+        run_sweep(&s, first, &dir, &SweepOptions::default(), fake).unwrap();
 
         let all = prepare(&s, Shard::default(), &[]).unwrap();
-        let err = run_sweep(
-            &s,
-            all.clone(),
-            &metrics(),
-            &dir,
-            &SweepOptions::default(),
-            fake,
-        )
-        .unwrap_err();
+        let err = run_sweep(&s, all.clone(), &dir, &SweepOptions::default(), fake).unwrap_err();
         assert!(err.to_string().contains("--resume"), "{err}");
 
         let ran = Mutex::new(Vec::new());
@@ -595,7 +585,7 @@ mod tests {
             jobs: 2,
             ..SweepOptions::default()
         };
-        let report = run_sweep(&s, all.clone(), &metrics(), &dir, &opts, |r| {
+        let report = run_sweep(&s, all.clone(), &dir, &opts, |r| {
             ran.lock().unwrap().push(r.spec.run_id);
             fake(r)
         })
@@ -608,13 +598,13 @@ mod tests {
         assert_eq!(results.rows.len(), 6);
 
         // Resuming again runs nothing; with retry_failed the failed run 5 again.
-        let report = run_sweep(&s, all.clone(), &metrics(), &dir, &opts, fake).unwrap();
+        let report = run_sweep(&s, all.clone(), &dir, &opts, fake).unwrap();
         assert_eq!(report.ran, 0);
         let retry = SweepOptions {
             retry_failed: true,
             ..opts
         };
-        let report = run_sweep(&s, all, &metrics(), &dir, &retry, fake).unwrap();
+        let report = run_sweep(&s, all, &dir, &retry, fake).unwrap();
         assert_eq!(report.ran, 1);
     }
 }

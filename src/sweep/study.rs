@@ -28,6 +28,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
+use super::results::FIXED_COLUMNS;
+use crate::figures::{self, Figure};
 
 /// Most runs one study may expand to: a guard against a typo such as
 /// `count = 10000` on three grid axes.
@@ -221,6 +223,40 @@ impl RunSpec {
     }
 }
 
+/// A plot column is a fixed column (`run_id`, `status`, `error`), an axis
+/// path of the study or a figure; anything else is an error naming the
+/// closest of them.
+fn check_plot_column(name: &str, axes: &[Axis]) -> Result<(), String> {
+    if FIXED_COLUMNS.contains(&name) || axes.iter().any(|a| a.path == name) {
+        return Ok(());
+    }
+    let unknown = match Figure::from_name(name) {
+        Ok(_) => return Ok(()),
+        Err(e) => e,
+    };
+    let axis_hint = axes
+        .iter()
+        .map(|a| (strsim::jaro_winkler(&a.path, name), a.path.as_str()))
+        .filter(|(score, _)| *score > 0.8)
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    let figure_hint = unknown
+        .suggestion
+        .map(|s| (strsim::jaro_winkler(s, name), s));
+    let hint = match (axis_hint, figure_hint) {
+        (Some(a), Some(f)) => Some(if a.0 >= f.0 { a.1 } else { f.1 }),
+        (a, f) => a.or(f).map(|(_, n)| n),
+    }
+    .map(|n| format!(" (did you mean `{n}`?)"))
+    .unwrap_or_default();
+    let paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
+    Err(format!(
+        "`{name}` is not a column{hint}: a plot names an axis path ({}), `run_id`, `status`, \
+         `error` or one of the {} figures (docs/studies.md)",
+        paths.join(", "),
+        figures::FIGURE_COUNT
+    ))
+}
+
 impl Study {
     /// Read and expand the study file at `path`.
     pub fn load(path: &Path) -> Result<Study, SweepError> {
@@ -301,6 +337,17 @@ impl Study {
             }
             if plot.kind != PlotKind::Histogram && plot.x.is_empty() {
                 return Err(bad(format!("plot[{i}]: `x` names no column")));
+            }
+            let x = (plot.kind != PlotKind::Histogram).then(|| ("x".to_owned(), &plot.x));
+            let ys = plot
+                .y
+                .iter()
+                .enumerate()
+                .map(|(j, y)| (format!("y[{j}]"), y));
+            let group = plot.group.as_ref().map(|g| ("group".to_owned(), g));
+            for (field, name) in x.into_iter().chain(ys).chain(group) {
+                check_plot_column(name, &axes)
+                    .map_err(|m| bad(format!("plot[{i}].{field}: {m}")))?;
             }
         }
         let base = match base_dir {
@@ -681,5 +728,29 @@ mod tests {
             let v: toml::Value = toml::from_str(&format!("v = {text}")).unwrap();
             assert_eq!(v["v"].as_float(), Some(x), "{text}");
         }
+    }
+
+    #[test]
+    fn a_misspelled_plot_column_is_an_error_at_load_naming_the_closest() {
+        let text = |y: &str| {
+            format!(
+                "base = \"b\"\n[[axis]]\npath = \"rig.guide.friction_coefficient\"\nvalues = [0.1]\n\
+                 [[plot]]\nx = \"rig.guide.friction_coefficient\"\ny = [\"{y}\"]\n"
+            )
+        };
+        assert!(study(&text("offload_hysteresis_n")).is_ok());
+        assert!(study(&text("run_id")).is_ok());
+        let e = study(&text("offload_hysteresis")).unwrap_err().to_string();
+        assert!(
+            e.contains("plot[0].y[0]") && e.contains("did you mean `offload_hysteresis_n`"),
+            "{e}"
+        );
+        let e = study(&text("rig.guide.friction_coeficient"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("did you mean `rig.guide.friction_coefficient`"),
+            "{e}"
+        );
     }
 }

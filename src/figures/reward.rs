@@ -37,10 +37,8 @@
 
 use nalgebra::Point3;
 
-use super::metrics::{FootKinematics, MetricSpec};
 use crate::scenario::{EARTH_GRAVITY_MPS2, Scenario};
 use crate::sim::RunResult;
-use crate::sweep::Metrics;
 
 /// The paper's power reward weight at Earth gravity, w_E (paper, Sec.
 /// power-optimized regularization: −3·10⁻³).
@@ -66,100 +64,129 @@ pub const POSE_YAW_TRACK_WEIGHT: f64 = 2.0;
 /// XY velocity weight, base pose (paper, rewards table).
 pub const XY_VEL_WEIGHT: f64 = -0.6;
 
-const fn r(name: &'static str, doc: &'static str, better: Option<bool>) -> MetricSpec {
-    MetricSpec {
-        name,
-        doc,
-        higher_is_better: better,
-    }
+/// The twelve weighted terms, in the order of the paper's table (and of
+/// their figures).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RewardTerm {
+    /// Joint limits.
+    JointLimits,
+    /// |τ|².
+    Torque,
+    /// |q̈|².
+    JointAccel,
+    /// r_Joint.
+    PowerJoint,
+    /// r_Winding.
+    PowerWinding,
+    /// Linear velocity tracking (locomotion).
+    LinTracking,
+    /// Yaw-rate tracking (locomotion).
+    YawTracking,
+    /// Foot impact velocity at touchdown.
+    FootImpact,
+    /// Height tracking (base pose).
+    HeightTracking,
+    /// Pitch tracking (base pose).
+    PitchTracking,
+    /// Yaw-rate tracking (base pose).
+    PoseYawTracking,
+    /// XY velocity (base pose).
+    XyVelocity,
 }
 
-/// The reward figures, in report order (all summed over the run, weights
-/// included, so higher is better for every one).
-pub const REWARD_METRICS: &[MetricSpec] = &[
-    r("reward_joint_limits", "joint limits, −2.0", Some(true)),
-    r("reward_torque", "|τ|², −α_g²·1e-4", Some(true)),
-    r("reward_joint_accel", "|q̈|², −8e-7", Some(true)),
-    r("reward_power_joint", "r_Joint, −3e-3·α_g", Some(true)),
-    r("reward_power_winding", "r_Winding, −3e-3·α_g²", Some(true)),
-    r("reward_lin_tracking", "exp(−|e_v|²/0.25), 1.0", Some(true)),
-    r("reward_yaw_tracking", "exp(−e_ψ̇²/0.25), 0.5", Some(true)),
-    r(
-        "reward_foot_impact",
-        "|v_F|² at touchdown, −0.6",
-        Some(true),
-    ),
-    r("reward_height_tracking", "exp(−e_h²/0.1²), 1.0", Some(true)),
-    r("reward_pitch_tracking", "exp(−e_θ²/0.15²), 1.0", Some(true)),
-    r(
-        "reward_pose_yaw_tracking",
-        "exp(−e_ψ̇²/0.15²), 2.0",
-        Some(true),
-    ),
-    r("reward_xy_velocity", "|v_x²+v_y²|, −0.6", Some(true)),
-    r(
-        "reward_total_power",
-        "power-optimized set, the run's task",
-        Some(true),
-    ),
-    r(
-        "reward_total_baseline",
-        "baseline set, the run's task",
-        Some(true),
-    ),
-];
+/// Number of reward terms.
+pub const TERM_COUNT: usize = 12;
+
+/// The weighted sums Σ w·term·Δt of a run, and which task its command
+/// schedule is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RewardSums {
+    sums: [f64; TERM_COUNT],
+    pose_task: bool,
+}
+
+impl RewardSums {
+    /// One term's weighted sum.
+    pub fn term(&self, term: RewardTerm) -> f64 {
+        self.sums[term as usize]
+    }
+
+    /// The task's rewards: base pose when the command schedule never asks
+    /// for planar motion, else locomotion.
+    fn task(&self) -> f64 {
+        use RewardTerm::*;
+        let s = |t: RewardTerm| self.sums[t as usize];
+        if self.pose_task {
+            s(HeightTracking) + s(PitchTracking) + s(PoseYawTracking) + s(XyVelocity)
+        } else {
+            s(LinTracking) + s(YawTracking) + s(FootImpact)
+        }
+    }
+
+    /// The paper's power-optimized set: shared regularizations + power + the
+    /// task's rewards.
+    pub fn total_power(&self) -> f64 {
+        use RewardTerm::*;
+        let s = |t: RewardTerm| self.sums[t as usize];
+        s(JointLimits) + s(PowerJoint) + s(PowerWinding) + self.task()
+    }
+
+    /// The baseline set: shared + torque + joint acceleration + the task's
+    /// rewards.
+    pub fn total_baseline(&self) -> f64 {
+        use RewardTerm::*;
+        let s = |t: RewardTerm| self.sums[t as usize];
+        s(JointLimits) + s(Torque) + s(JointAccel) + self.task()
+    }
+}
 
 /// The gravity scaling factor α_g = g_E / g (paper), g the target gravity.
 pub fn gravity_factor(target_gravity_mps2: f64) -> f64 {
     EARTH_GRAVITY_MPS2 / target_gravity_mps2
 }
 
-/// Weighted reward sums of a run (see the module docs). Empty without a
-/// series.
-pub fn reward_sums(scenario: &Scenario, result: &RunResult) -> Metrics {
-    let mut out = Metrics::new();
+/// Weighted reward sums of a run of `scenario` (see the module docs), with
+/// the foot points of every control step (`feet`, from
+/// [`super::series::foot_points`]). `None` with fewer than two control steps.
+pub fn reward_sums(
+    scenario: &Scenario,
+    result: &RunResult,
+    feet: &[Option<Vec<Point3<f64>>>],
+) -> Option<RewardSums> {
     let series = &result.series;
     if series.len() < 2 {
-        return out;
+        return None;
     }
     let alpha = gravity_factor(scenario.environment.target_gravity_mps2());
     let dt = scenario.control_dt_s();
-    let limits: Vec<(f64, f64)> = crate::sim::build::robot_model(scenario)
-        .map(|(model, _)| {
-            model
-                .actuated_joints()
-                .map(|j| {
-                    (
-                        j.limits.lower.unwrap_or(f64::NEG_INFINITY),
-                        j.limits.upper.unwrap_or(f64::INFINITY),
-                    )
-                })
-                .collect()
+    let limits: Vec<(f64, f64)> = result
+        .model
+        .actuated_joints()
+        .map(|j| {
+            (
+                j.limits.lower.unwrap_or(f64::NEG_INFINITY),
+                j.limits.upper.unwrap_or(f64::INFINITY),
+            )
         })
-        .unwrap_or_default();
-    let kin = FootKinematics::new(scenario, &result.foot_names).ok();
-    let feet: Vec<Option<Vec<Point3<f64>>>> = series
-        .iter()
-        .map(|rec| kin.as_ref().and_then(|k| k.feet_world_m(rec)))
         .collect();
 
-    let mut sums = [0.0f64; 12];
+    let mut sums = [0.0f64; TERM_COUNT];
     for (i, rec) in series.iter().enumerate() {
-        let mut terms = [0.0f64; 12];
-        terms[0] = JOINT_LIMIT_WEIGHT
+        let mut terms = [0.0f64; TERM_COUNT];
+        terms[RewardTerm::JointLimits as usize] = JOINT_LIMIT_WEIGHT
             * rec
                 .q_rad
                 .iter()
                 .zip(&limits)
                 .map(|(q, (lo, hi))| (q - hi).max(0.0) - (q - lo).min(0.0))
                 .sum::<f64>();
-        terms[1] =
+        terms[RewardTerm::Torque as usize] =
             TORQUE_WEIGHT_EARTH * alpha * alpha * rec.tau_nm.iter().map(|t| t * t).sum::<f64>();
         if i > 0 {
             let prev = &series[i - 1];
             let h = rec.t_s - prev.t_s;
             if h > 0.0 {
-                terms[2] = JOINT_ACCEL_WEIGHT
+                terms[RewardTerm::JointAccel as usize] = JOINT_ACCEL_WEIGHT
                     * rec
                         .qd_radps
                         .iter()
@@ -172,53 +199,44 @@ pub fn reward_sums(scenario: &Scenario, result: &RunResult) -> Metrics {
                         let touchdown = rec.foot_contacts.get(f).copied().unwrap_or(false)
                             && !prev.foot_contacts.get(f).copied().unwrap_or(true);
                         if touchdown {
-                            terms[7] += FOOT_IMPACT_WEIGHT * ((p - q) / h).norm_squared();
+                            terms[RewardTerm::FootImpact as usize] +=
+                                FOOT_IMPACT_WEIGHT * ((p - q) / h).norm_squared();
                         }
                     }
                 }
             }
         }
-        terms[3] = POWER_WEIGHT_EARTH * alpha * rec.joint_power_w;
-        terms[4] = POWER_WEIGHT_EARTH * alpha * alpha * rec.winding_power_w;
+        terms[RewardTerm::PowerJoint as usize] = POWER_WEIGHT_EARTH * alpha * rec.joint_power_w;
+        terms[RewardTerm::PowerWinding as usize] =
+            POWER_WEIGHT_EARTH * alpha * alpha * rec.winding_power_w;
         let e_vx = rec.command[0] - rec.actual[0];
         let e_vy = rec.command[1] - rec.actual[1];
         let e_yaw = rec.command[2] - rec.actual[2];
-        terms[5] = LIN_TRACK_WEIGHT * (-(e_vx * e_vx + e_vy * e_vy) / 0.25).exp();
-        terms[6] = YAW_TRACK_WEIGHT * (-(e_yaw * e_yaw) / 0.25).exp();
+        terms[RewardTerm::LinTracking as usize] =
+            LIN_TRACK_WEIGHT * (-(e_vx * e_vx + e_vy * e_vy) / 0.25).exp();
+        terms[RewardTerm::YawTracking as usize] =
+            YAW_TRACK_WEIGHT * (-(e_yaw * e_yaw) / 0.25).exp();
         let cmd = scenario.command.at(rec.t_s);
         let e_h = cmd.base_height_m - rec.base_position_m[2];
         let e_pitch = cmd.pitch_rad - rec.base_rpy_rad[1];
-        terms[8] = HEIGHT_TRACK_WEIGHT * (-(e_h * e_h) / 0.01).exp();
-        terms[9] = PITCH_TRACK_WEIGHT * (-(e_pitch * e_pitch) / 0.0225).exp();
-        terms[10] = POSE_YAW_TRACK_WEIGHT * (-(e_yaw * e_yaw) / 0.0225).exp();
-        terms[11] = XY_VEL_WEIGHT * (rec.actual[0].powi(2) + rec.actual[1].powi(2));
+        terms[RewardTerm::HeightTracking as usize] =
+            HEIGHT_TRACK_WEIGHT * (-(e_h * e_h) / 0.01).exp();
+        terms[RewardTerm::PitchTracking as usize] =
+            PITCH_TRACK_WEIGHT * (-(e_pitch * e_pitch) / 0.0225).exp();
+        terms[RewardTerm::PoseYawTracking as usize] =
+            POSE_YAW_TRACK_WEIGHT * (-(e_yaw * e_yaw) / 0.0225).exp();
+        terms[RewardTerm::XyVelocity as usize] =
+            XY_VEL_WEIGHT * (rec.actual[0].powi(2) + rec.actual[1].powi(2));
         for (s, t) in sums.iter_mut().zip(terms) {
             *s += t * dt;
         }
-    }
-    for (spec, sum) in REWARD_METRICS.iter().zip(sums) {
-        out.insert(spec.name.to_owned(), sum);
     }
     let pose_task = scenario
         .command
         .schedule
         .iter()
         .all(|e| e.vx_mps.unwrap_or(0.0) == 0.0 && e.vy_mps.unwrap_or(0.0) == 0.0);
-    let task: f64 = if pose_task {
-        sums[8] + sums[9] + sums[10] + sums[11]
-    } else {
-        sums[5] + sums[6] + sums[7]
-    };
-    let shared = sums[0];
-    out.insert(
-        "reward_total_power".to_owned(),
-        shared + sums[3] + sums[4] + task,
-    );
-    out.insert(
-        "reward_total_baseline".to_owned(),
-        shared + sums[1] + sums[2] + task,
-    );
-    out
+    Some(RewardSums { sums, pose_task })
 }
 
 #[cfg(test)]
@@ -232,9 +250,23 @@ mod tests {
     }
 
     #[test]
-    fn report_order_names_every_summed_term() {
-        // Twelve terms then the two totals: the sum loop relies on it.
-        assert_eq!(REWARD_METRICS.len(), 14);
-        assert_eq!(REWARD_METRICS[12].name, "reward_total_power");
+    fn the_terms_are_the_figures_in_order() {
+        // Twelve terms in the order of their figures, then the two totals.
+        use crate::figures::{FIGURES, Source};
+        let rewards: Vec<&str> = FIGURES
+            .iter()
+            .filter(|s| s.source == Source::Reward)
+            .map(|s| s.name)
+            .collect();
+        assert_eq!(rewards.len(), TERM_COUNT + 2);
+        assert_eq!(
+            rewards[RewardTerm::PowerJoint as usize],
+            "reward_power_joint"
+        );
+        assert_eq!(
+            rewards[RewardTerm::XyVelocity as usize],
+            "reward_xy_velocity"
+        );
+        assert_eq!(rewards[TERM_COUNT], "reward_total_power");
     }
 }
