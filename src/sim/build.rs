@@ -1,5 +1,6 @@
-//! Scenario → simulated robot model, rapier world, controller, closed loop and
-//! rig.
+//! Scenario → simulated robot model, the robot's world (in the engine of
+//! `sim.articulation`, by default the reduced one), controller, closed loop
+//! and rig.
 //!
 //! The robot is modified as the scenario says, in this order: `remove_links`
 //! (the battery), `ballast`, then, in mode `ideal` only, the simulation-side

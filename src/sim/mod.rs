@@ -1,18 +1,22 @@
 //! The coupled rig + robot simulation: one scenario in, a summary, a
 //! per-control-step time series and (optionally) a recording out.
 //!
-//! - [`build`] turns a [`Scenario`] into the simulated robot model, the rapier
-//!   world, the controller, the closed-loop runner and (mode `rig`) the rig;
+//! - [`build`] turns a [`Scenario`] into the simulated robot model, the
+//!   robot's world (the engine of `sim.articulation`, by default the reduced
+//!   one), the controller, the closed-loop runner and (mode `rig`) the rig;
 //! - [`coupled`] is the coupled step: the robot's closed loop
-//!   ([`robot::control::runner::ClosedLoop`]) with the rig's force applied at
-//!   the attachment point before every physics step, and blow-up detection;
+//!   ([`robot::control::runner::ClosedLoop`]) with the coupling object
+//!   [`RigCoupling`] called around every physics step (the rig's force
+//!   applied at the attachment point before it, the ground load sampled
+//!   after it), and blow-up detection;
 //! - [`switches`] applies the two rig switches that need the robot
 //!   (`spring_shortfall`, `legs_feel_earth_gravity`);
 //! - [`metrics`] reduces a run to its [`Summary`];
 //! - [`output`] writes `summary.json` and `timeseries.csv`.
 //!
-//! [`run_scenario`] is the entry point that `run`, `bench` and the later
-//! studies share. The integration scheme, the effective-gravity definition
+//! [`run_scenario`] is the entry point that `run`, `bench`, `gap` and
+//! `sweep` share; its [`RunResult`] holds everything the figures
+//! ([`crate::figures`]) are computed from. The integration scheme, the effective-gravity definition
 //! and the blow-up rules are in `docs/simulation.md`.
 
 pub mod build;
