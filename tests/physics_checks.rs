@@ -2,8 +2,8 @@
 //!
 //! Invariants protected: a robot hanging from springs set to its weight
 //! stays still and the rope tension equals the spring force within the
-//! friction band (at the default and the largest physics step: the explicit
-//! coupling is stable); with the gantry fixed and the robot displaced
+//! friction band at every step (at the default and the largest physics step
+//! accepted in mode rig: the coupling is stable and does not ring); with the gantry fixed and the robot displaced
 //! horizontally by r, the horizontal rope force is the paper's closed form
 //! F r / √(r² + h²) and moves the robot's centre of mass by Newton's second
 //! law; a robot standing at rest on the rig feels g_E − F/m; each imperfection
@@ -16,7 +16,6 @@ use offload_twin::scenario::Scenario;
 use offload_twin::sim::{
     BlowUpLimits, CoupledSim, RunOptions, RunResult, StepRecord, build_sim, run_scenario,
 };
-use rig::Rig;
 
 const G_E: f64 = 9.81;
 
@@ -63,16 +62,14 @@ fn tail(series: &[StepRecord], from_s: f64) -> impl Iterator<Item = &StepRecord>
 
 #[test]
 fn hanging_robot_stays_still_and_tension_matches_spring() {
-    // The operator holds the gantry steady: the push noise would swing the
-    // hanging robot like a pendulum.
     let steady = "rig.switches.operator_noise=false";
-    // At 10 ms the explicit rope coupling holds a period-2 ring (±14 N): the
-    // samples are taken every physics step there (100 Hz control), else the
-    // 50 Hz samples would see every other step only and alias the ring into an
-    // offset of the mean.
+    // The operator holds the gantry steady: the push noise would swing the
+    // hanging robot like a pendulum. At the largest step accepted in mode rig
+    // (8 ms) the control runs every physics step, so that every step's
+    // tension is sampled: a period-2 ring would show in every other sample.
     for (dt, rate) in [
         ("sim.dt_s=0.002", "controller.policy_rate_hz=50"),
-        ("sim.dt_s=0.01", "controller.policy_rate_hz=100"),
+        ("sim.dt_s=0.008", "controller.policy_rate_hz=125"),
     ] {
         let w = weight_n(&[dt, steady, rate]);
         let scenario = hanging(w, &[dt, steady, rate]);
@@ -92,7 +89,7 @@ fn hanging_robot_stays_still_and_tension_matches_spring() {
             );
         }
         // After the first swing has settled: the tension equals the spring
-        // force within the springs' friction band (1 N).
+        // force within the springs' friction band (1 N), every sample.
         let tensions: Vec<f64> = tail(s, 0.5)
             .map(|r| {
                 r.rig
@@ -104,17 +101,8 @@ fn hanging_robot_stays_still_and_tension_matches_spring() {
             .collect();
         let mean_t = tensions.iter().sum::<f64>() / tensions.len() as f64;
         eprintln!("{dt}: mean tension {mean_t} N, spring {w} N");
-        assert!(
-            (mean_t - w).abs() < 1.0,
-            "{dt}: tension {mean_t} N vs spring {w} N"
-        );
-        // At the default step every sample is in the band; at the largest
-        // step (10 ms) the rope rings by up to ~15 N around it (both engines),
-        // so only the mean and the stillness are required there.
-        if dt == "sim.dt_s=0.002" {
-            for t in &tensions {
-                assert!((t - w).abs() < 3.0, "{dt}: tension {t} N vs spring {w} N");
-            }
+        for t in &tensions {
+            assert!((t - w).abs() < 1.0, "{dt}: tension {t} N vs spring {w} N");
         }
         let last = s.last().expect("steps");
         let v = Vector3::from(last.base_lin_vel_world_mps).norm();
@@ -135,25 +123,16 @@ fn com_world_m(sim: &CoupledSim) -> Vector3<f64> {
     sum / m
 }
 
-/// A coupled sim of `scenario` whose gantry sits `offset_m` to −x of the
-/// attachment.
+/// A coupled sim of `scenario` whose guide exit starts `offset_m` to −x of
+/// the attachment (`rig.gantry.initial_offset_m`).
 fn with_offset_gantry(scenario: &Scenario, offset_m: f64) -> CoupledSim {
-    let mut sim = CoupledSim::new(
-        build_sim(scenario).expect("builds"),
+    let mut scenario = scenario.clone();
+    scenario.rig.gantry.initial_offset_m = [-offset_m, 0.0];
+    CoupledSim::new(
+        build_sim(&scenario).expect("builds"),
         BlowUpLimits::default(),
     )
-    .expect("sim");
-    let poses = sim.world().world_from_links();
-    let link = sim.rig_mut().expect("rig");
-    let p = (poses[link.attachment_link] * Point3::from(link.attachment_in_link_m)).coords;
-    let params = link.rig.params().clone();
-    link.rig = Rig::new(
-        params,
-        p - Vector3::new(offset_m, 0.0, 0.0),
-        scenario.sim.seed,
-    )
-    .expect("rig");
-    sim
+    .expect("sim")
 }
 
 #[test]
@@ -191,9 +170,9 @@ fn fixed_gantry_radial_force_matches_closed_form_and_moves_the_com() {
         com_x.push(com_world_m(&sim).x);
         fx.push(o.force_on_robot_world_n.x);
     }
-    // Newton for the whole robot, after the start transient (the rig starts
-    // with the rope vertical, so the first steps stretch it): the second
-    // difference of the centre of mass over 2 × 40 ms is F_x / m.
+    // Newton for the whole robot, after the start transient (the robot is
+    // released from the offset): the second difference of the centre of mass
+    // over 2 × 40 ms is F_x / m.
     let period = 2.0 * sim.control_period_s();
     let a = (com_x[6] - 2.0 * com_x[4] + com_x[2]) / (period * period);
     let expected = fx[2..=6].iter().sum::<f64>() / 5.0 / m;

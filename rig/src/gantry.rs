@@ -131,6 +131,13 @@ pub struct GantryParams {
     /// Travel limits along world y relative to the start position, m,
     /// `[min, max]`. Default `[-1.5, 1.5]` (*estimate*). min ≤ 0 ≤ max.
     pub travel_y_m: [f64; 2],
+    /// Horizontal position of the guide exit relative to the rope's tie point
+    /// at t = 0, world x and y, m. Default `[0.0, 0.0]` (the exit straight
+    /// above the tie point: the robot starts hanging still). Another value
+    /// starts the rope off the vertical, so that the robot is released into a
+    /// swing. Each in [−2, 2]. No effect with `switches.gantry_lag` off or
+    /// `offload = "ideal"` (the exit is then kept above the tie point).
+    pub initial_offset_m: [f64; 2],
     /// The operator, used in `operator` mode.
     pub operator: OperatorParams,
     /// The drive, used in `motorized` mode.
@@ -146,6 +153,7 @@ impl Default for GantryParams {
             gravity_mps2: 9.81,
             travel_x_m: [-1.0, 5.0],
             travel_y_m: [-1.5, 1.5],
+            initial_offset_m: [0.0, 0.0],
             operator: OperatorParams::default(),
             motorized: MotorizedParams::default(),
         }
@@ -172,6 +180,18 @@ impl GantryParams {
         check_range("gantry.travel_x_m[1]", self.travel_x_m[1], 0.0, 1.0e3)?;
         check_range("gantry.travel_y_m[0]", self.travel_y_m[0], -1.0e3, 0.0)?;
         check_range("gantry.travel_y_m[1]", self.travel_y_m[1], 0.0, 1.0e3)?;
+        check_range(
+            "gantry.initial_offset_m[0]",
+            self.initial_offset_m[0],
+            -2.0,
+            2.0,
+        )?;
+        check_range(
+            "gantry.initial_offset_m[1]",
+            self.initial_offset_m[1],
+            -2.0,
+            2.0,
+        )?;
         let op = &self.operator;
         check_range(
             "gantry.operator.reaction_delay_s",

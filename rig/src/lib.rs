@@ -23,4 +23,4 @@ pub mod system;
 pub use error::RigError;
 pub use params::{MountParams, OffloadKind, RigParams};
 pub use switches::{RigSwitches, SWITCHES, SwitchSpec};
-pub use system::{Rig, RigEvent, RigOutput};
+pub use system::{Attachment, Rig, RigEvent, RigOutput};

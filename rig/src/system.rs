@@ -1,21 +1,33 @@
 //! The whole rig as one engine-independent force element.
 //!
 //! [`Rig`] couples the tensioner (spring pack or counterweight), the rope, the
-//! guide and the gantry. The coupled simulation calls [`Rig::step`] once per
-//! physics step with the attachment point's position and velocity, and applies
-//! [`RigOutput::force_on_robot_world_n`] to the robot.
+//! guide and the gantry. The coupled simulation calls [`Rig::step_with`] once
+//! per physics step, at the start of the step, with the attachment point's
+//! position, velocity and inverse effective mass ([`Attachment`]), and applies
+//! [`RigOutput::force_on_robot_world_n`] to the robot for that step.
 //!
 //! Model (see `docs/rig-models.md`): the tensioner has one coordinate `x`
 //! (spring extension or counterweight payout) with effective mass `m`:
 //! `m ẍ = T(x, ẋ) − F_pull(x, ẋ)`, with the rope's spring-side tension
-//! `T = max(0, EA (ℓ − L0)/L0 + c ℓ')`, `ℓ = D − x + |p_attach − p_exit|`.
-//! Across the guide `T_robot = T e^(μ φ tanh(ẋ / v_s))`; the robot feels
-//! `T_robot` along the rope, the gantry the opposite force.
+//! `T = max(0, EA (ℓ − L0)/L0 + c ℓ')`, `ℓ = D − x + ρ`, ρ the robot-side
+//! length `|p_attach − p_exit|`. Across the guide
+//! `T_robot = T e^(μ φ tanh(ẋ / v_s))`; the robot feels `T_robot` along the
+//! rope, the gantry the opposite force.
 //!
-//! Integration: backward Euler on `(x, ẋ)` with a safeguarded Newton solve per
-//! sub-step; sub-step `h = clamp(T_min / 50, 0.1 ms, 1 ms)` with `T_min` the
-//! shortest period `2π √(m / (EA/L0 + k_stop))`. Backward Euler is
-//! unconditionally stable for this stiff 1-DOF system; the sub-step bounds
+//! Coupling (docs/simulation.md): the step advances the rig over `[t, t + dt]`
+//! together with the robot as the rope sees it, a point of inverse mass
+//! `w = ûᵀ W û` along the rope direction `û` at `t` moving under its own
+//! acceleration (the last step's, less the rope's share) and the rope tension.
+//! Rope, coils, guide friction and robot are thus one implicit system, and the
+//! robot gets the step's mean robot-side tension along `û(t)`: the gradient of
+//! the rope's potential where the robot's (symplectic) step evaluates its
+//! forces. The attachment is re-read from the robot every step.
+//!
+//! Integration: backward Euler on the tensioner `(x, ẋ)` and the rope length's
+//! rate with a safeguarded Newton solve per sub-step (the robot end is
+//! eliminated in closed form); sub-step `h = clamp(T_min / 50, 0.1 ms, 1 ms)`
+//! with `T_min` the shortest period `2π √(m / (EA/L0 + k_stop))`. Backward
+//! Euler is unconditionally stable for this stiff system; the sub-step bounds
 //! its numerical damping (≈ ω h / 2 per radian) at physical masses. The gantry
 //! is advanced explicitly in the same sub-steps with the previous sub-step's
 //! rope force (its coupling is soft: `T/h` ≈ 60 N/m against 40 kg).
@@ -24,11 +36,10 @@ use crate::counterweight::counterweight_pull_n;
 use crate::error::{RigError, check_input_finite};
 use crate::gantry::{FollowMode, GantryParams, GantryState, TravelLimit, step_gantry};
 use crate::guide::{robot_side_tension_n, total_wrap_rad};
-use crate::off_vertical::rope_angle_from_vertical_rad;
+use crate::off_vertical::{rope_angle_from_vertical_rad, rope_force_on_attachment_n};
 use crate::params::{OffloadKind, RigParams};
-use crate::rope::rope_tension_n;
 use crate::spring::{EndStopSide, SpringLaw, SpringState, end_stop_force_n};
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -87,7 +98,38 @@ impl fmt::Display for RigEvent {
     }
 }
 
-/// What the rig does in one step (values at the end of the step).
+/// The robot at the rope's attachment point at the start of a step, as the
+/// rig needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attachment {
+    /// Position of the attachment point, m, world frame.
+    pub position_world_m: Vector3<f64>,
+    /// Its velocity, m/s, world frame.
+    pub velocity_world_mps: Vector3<f64>,
+    /// Its inverse effective mass, 1/kg (3×3, world axes): the point's
+    /// velocity change per unit impulse applied at it, `J H⁻¹ Jᵀ` of the robot
+    /// (symmetric, positive semi-definite). Zero: the attachment moves as
+    /// prescribed, whatever the rope does.
+    pub inverse_mass_per_kg: Matrix3<f64>,
+}
+
+impl Attachment {
+    /// An attachment whose motion is prescribed (infinitely heavy): the rig
+    /// extrapolates it over the step with the given velocity and the last
+    /// step's acceleration.
+    pub fn prescribed(position_world_m: Vector3<f64>, velocity_world_mps: Vector3<f64>) -> Self {
+        Attachment {
+            position_world_m,
+            velocity_world_mps,
+            inverse_mass_per_kg: Matrix3::zeros(),
+        }
+    }
+}
+
+/// What the rig does in one step from t to t + dt: the forces are the step's
+/// means (what the robot and the gantry receive over the step); the geometry
+/// and the tensioner's state are those at t, where the force's direction is
+/// taken; the flags are those at t + dt.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RigOutput {
     /// Force of the rope on the robot's attachment point, N, world frame.
@@ -192,6 +234,18 @@ impl Tensioner {
     }
 }
 
+/// What the rig remembers of the last step to estimate the robot's own
+/// acceleration at the attachment (everything but the rope).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LastStep {
+    /// Attachment velocity at the start of the last step, m/s, world frame.
+    velocity_world_mps: Vector3<f64>,
+    /// Force the rope put on the robot over the last step, N, world frame.
+    force_on_robot_world_n: Vector3<f64>,
+    /// Inverse effective mass of the attachment in the last step, 1/kg.
+    inverse_mass_per_kg: Matrix3<f64>,
+}
+
 /// The rig: parameters, resolved laws and state.
 #[derive(Debug, Clone)]
 pub struct Rig {
@@ -213,19 +267,37 @@ pub struct Rig {
     spring: SpringState,
     gantry: GantryState,
     exit_height_m: f64,
-    attachment_m: Vector3<f64>,
     force_on_gantry_xy_n: Vector2<f64>,
     slack: bool,
     end_stop: Option<EndStopSide>,
+    last_step: Option<LastStep>,
+}
+
+/// The robot end of the rope over one step, as the rig integrates it: the
+/// rope direction and, along it, the length, its rate, the robot's own
+/// acceleration and its inverse mass.
+#[derive(Debug, Clone, Copy)]
+struct RobotEnd {
+    /// Robot-side rope length ρ, m.
+    length_m: f64,
+    /// dρ/dt, m/s.
+    rate_mps: f64,
+    /// d²ρ/dt² without the rope's pull and without the exit's acceleration:
+    /// the robot's own acceleration along the rope plus the centripetal
+    /// |v⊥|²/ρ, m/s².
+    free_accel_mps2: f64,
+    /// Inverse mass of the attachment along the rope, ûᵀ W û, 1/kg.
+    inverse_mass_per_kg: f64,
 }
 
 impl Rig {
     /// A rig at static equilibrium with the attachment at `attachment_world_m`:
-    /// the gantry above the attachment, the guide exit `mount.mount_height_m`
-    /// above it, the rope pre-tensioned to the tensioner's static pull.
-    /// `seed` (the scenario's `sim.seed`) seeds every random draw of the rig
-    /// (the operator's push noise): the same parameters, inputs and seed give
-    /// bit-identical outputs.
+    /// the guide exit `mount.mount_height_m` above it, offset horizontally by
+    /// `gantry.initial_offset_m` (with `switches.gantry_lag` off or the ideal
+    /// offload straight above it), the rope pre-tensioned to the tensioner's
+    /// static pull. `seed` (the scenario's `sim.seed`) seeds every random draw
+    /// of the rig (the operator's push noise): the same parameters, inputs and
+    /// seed give bit-identical outputs.
     pub fn new(
         params: RigParams,
         attachment_world_m: Vector3<f64>,
@@ -282,7 +354,22 @@ impl Rig {
             }
         };
         let height_m = params.mount.mount_height_m;
-        let geometric_length_m = params.guide.route_length_m - x0_m + height_m;
+        let offset_m = if sw.gantry_lag && params.offload != OffloadKind::Ideal {
+            Vector2::from(params.gantry.initial_offset_m)
+        } else {
+            Vector2::zeros()
+        };
+        let exit_m = Vector3::new(
+            attachment_world_m.x + offset_m.x,
+            attachment_world_m.y + offset_m.y,
+            attachment_world_m.z + height_m,
+        );
+        let robot_length_m = if sw.off_vertical {
+            (attachment_world_m - exit_m).norm()
+        } else {
+            height_m
+        };
+        let geometric_length_m = params.guide.route_length_m - x0_m + robot_length_m;
         let (t0_n, _, _, _) = tensioner.pull(x0_m, 0.0);
         let ea_n = sw.rope_elasticity.then_some(params.rope.ea_n);
         let unstretched_length_m = match ea_n {
@@ -314,12 +401,12 @@ impl Rig {
                 extension_m: x0_m,
                 velocity_mps: 0.0,
             },
-            gantry: GantryState::at_rest(attachment_world_m.xy(), seed),
-            exit_height_m: attachment_world_m.z + height_m,
-            attachment_m: attachment_world_m,
+            gantry: GantryState::at_rest(exit_m.xy(), seed),
+            exit_height_m: exit_m.z,
             force_on_gantry_xy_n: Vector2::zeros(),
             slack: false,
             end_stop: None,
+            last_step: None,
             params,
         })
     }
@@ -349,6 +436,12 @@ impl Rig {
         self.unstretched_length_m
     }
 
+    /// Effective moving mass of the tensioner along the rope, kg (with
+    /// `switches.parasitic_mass` off the numerical floor [`MASS_FLOOR_KG`]).
+    pub fn tensioner_mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
     /// Position of the guide exit, m, world frame.
     pub fn guide_exit_world_m(&self) -> Vector3<f64> {
         Vector3::new(
@@ -358,17 +451,50 @@ impl Rig {
         )
     }
 
-    /// Advance the rig by `dt_s` to the attachment state given at the end of
-    /// the step (positions are interpolated linearly inside the step). Forces and
-    /// tensions in the output are the last sub-step's with the elastic rope, the
-    /// sub-steps' means (the impulse passed, divided by `dt_s`) with the
-    /// inextensible one; positions and velocities are end-of-step.
+    /// The robot-side rope length ρ and its unit direction `û` from the exit
+    /// to the attachment: the straight rope with `switches.off_vertical` on;
+    /// with it off the rope is taken as vertical (ρ the height of the exit
+    /// above the attachment, `û` = −z), so that the vertical force the robot
+    /// then feels is the gradient of the rope's potential `T ρ`.
+    pub fn robot_side_rope(&self, attachment_world_m: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        let exit_m = self.guide_exit_world_m();
+        if self.params.switches.off_vertical {
+            let d = attachment_world_m - exit_m;
+            let length_m = d.norm();
+            (length_m, d / length_m)
+        } else {
+            (exit_m.z - attachment_world_m.z, -Vector3::z())
+        }
+    }
+
+    /// Advance the rig over one step of `dt_s` from an attachment whose motion
+    /// is prescribed: [`Self::step_with`] with [`Attachment::prescribed`].
     pub fn step(
         &mut self,
         dt_s: f64,
         attachment_world_m: Vector3<f64>,
         attachment_vel_world_mps: Vector3<f64>,
     ) -> Result<RigOutput, RigError> {
+        self.step_with(
+            dt_s,
+            &Attachment::prescribed(attachment_world_m, attachment_vel_world_mps),
+        )
+    }
+
+    /// Advance the rig from t to t + dt, the attachment's state at t given.
+    ///
+    /// Over the step the rope's robot end moves along the rope direction
+    /// `û(t)` as a point of inverse mass `ûᵀ W û` under the robot's own
+    /// acceleration and the robot-side tension, both ends and the coils
+    /// integrated together (backward Euler sub-steps); the robot's own
+    /// acceleration is the last step's measured one less what the rope gave
+    /// it, `(v(t) − v(t − dt))/dt − W F` (at the first step the robot is taken
+    /// as held still by the rope's static pull). The robot is to receive the
+    /// returned [`RigOutput::force_on_robot_world_n`], the step's mean tension
+    /// along `û(t)`, for the whole step; the next call reads its true state.
+    /// With the inextensible rope the coils are set at the start of each step
+    /// to the length and rate of the rope that the robot's state gives.
+    pub fn step_with(&mut self, dt_s: f64, attachment: &Attachment) -> Result<RigOutput, RigError> {
         if !(dt_s.is_finite() && dt_s > 0.0 && dt_s <= 1.0) {
             return Err(RigError::BadInput {
                 input: "dt_s".into(),
@@ -376,98 +502,119 @@ impl Rig {
                 allowed: "greater than 0 and at most 1 s".into(),
             });
         }
+        let p = attachment.position_world_m;
+        let v = attachment.velocity_world_mps;
+        let w = attachment.inverse_mass_per_kg;
         for (i, name) in ["x", "y", "z"].iter().enumerate() {
-            check_input_finite(&format!("attachment_world_m.{name}"), attachment_world_m[i])?;
-            check_input_finite(
-                &format!("attachment_vel_world_mps.{name}"),
-                attachment_vel_world_mps[i],
-            )?;
+            check_input_finite(&format!("attachment_world_m.{name}"), p[i])?;
+            check_input_finite(&format!("attachment_vel_world_mps.{name}"), v[i])?;
         }
-        if attachment_world_m.z >= self.exit_height_m {
+        for (i, x) in w.iter().enumerate() {
+            check_input_finite(&format!("inverse_mass_per_kg[{i}]"), *x)?;
+        }
+        if let Some(i) = (0..3).find(|&i| w[(i, i)] < 0.0) {
+            return Err(RigError::BadInput {
+                input: format!("inverse_mass_per_kg[({i}, {i})]"),
+                value: w[(i, i)],
+                allowed: "at least 0 (an inverse mass)".into(),
+            });
+        }
+        if p.z >= self.exit_height_m {
             return Err(RigError::BadInput {
                 input: "attachment_world_m.z".into(),
-                value: attachment_world_m.z,
+                value: p.z,
                 allowed: format!("below the guide exit at {} m", self.exit_height_m),
             });
         }
         let mut events = Vec::new();
-        let start_m = self.attachment_m;
+        let exit_m = self.guide_exit_world_m();
+        let gantry_position_m = self.gantry.position_m;
+        let gantry_velocity_mps = self.gantry.velocity_mps;
         let substeps = (dt_s / self.substep_s).ceil().max(1.0);
         let h_s = dt_s / substeps;
         let n = substeps as usize;
-        // The force on the robot, which holds it for its whole step: with the
-        // elastic rope, the last sub-step's (backward-Euler) force, whose
-        // end-of-step evaluation keeps the stiff rope–robot coupling stable (the
-        // sub-steps' mean lags by half a step and pumps the rope's ringing:
-        // tried, it grew ±25 N within 2 s on the hanging robot). With the
-        // inextensible rope the coils are slaved to the attachment and their
-        // whole velocity change falls into the first sub-step (the attachment is
-        // interpolated linearly), so only the sub-steps' mean, the impulse passed
-        // divided by dt, carries the coils' inertia m·Δv/dt to the robot; it is
-        // an explicit added mass, stable while the coils are lighter than the
-        // robot. Each mean is first + Σ (x − first) / n, exact for a constant.
-        let mut first: Option<(f64, f64, Vector3<f64>)> = None;
-        let mut tension_spring_dev_n = 0.0;
-        let mut tension_robot_dev_n = 0.0;
-        let mut force_on_robot_dev_n = Vector3::zeros();
-        let mut last = (0.0, 0.0, Vector3::zeros());
+        let ideal = matches!(self.tensioner, Tensioner::Ideal { .. });
+        let (length_m, dir) = self.robot_side_rope(&p);
+        let exit_vel_mps = Vector3::new(gantry_velocity_mps.x, gantry_velocity_mps.y, 0.0);
+        let rel_vel_mps = v - exit_vel_mps;
+        let rate_mps = dir.dot(&rel_vel_mps);
+        let centripetal_mps2 = if self.params.switches.off_vertical {
+            (rel_vel_mps - dir * rate_mps).norm_squared() / length_m
+        } else {
+            0.0
+        };
+        let own_accel_mps2 = match &self.last_step {
+            Some(last) => {
+                (v - last.velocity_world_mps) / dt_s
+                    - last.inverse_mass_per_kg * last.force_on_robot_world_n
+            }
+            // held still by the static pull −T0 û until now
+            None => w * dir * self.tensioner.pull(self.spring.extension_m, 0.0).0,
+        };
+        let mut end = RobotEnd {
+            length_m,
+            rate_mps,
+            free_accel_mps2: dir.dot(&own_accel_mps2) + centripetal_mps2,
+            inverse_mass_per_kg: dir.dot(&(w * dir)).max(0.0),
+        };
+        if self.ea_n.is_none() && !self.slack && !ideal {
+            // the inextensible rope's coils sit where the robot's rope end puts them
+            self.spring = SpringState {
+                extension_m: self.params.guide.route_length_m + length_m
+                    - self.unstretched_length_m,
+                velocity_mps: rate_mps,
+            };
+        }
+        let spring_at_start = self.spring.clone();
+        // Each mean is first + Σ (x − first) / n, exact for a constant.
+        let mut first: Option<(f64, f64)> = None;
+        let (mut tension_spring_dev_n, mut tension_robot_dev_n) = (0.0, 0.0);
+        let mut exit_rate_mps = dir.dot(&exit_vel_mps);
         for i in 1..=n {
-            let attach_m = start_m + (attachment_world_m - start_m) * (i as f64 / substeps);
-            self.step_gantry(h_s, &attach_m, &attachment_vel_world_mps, &mut events);
-            let exit_m = self.guide_exit_world_m();
-            let exit_vel_mps =
-                Vector3::new(self.gantry.velocity_mps.x, self.gantry.velocity_mps.y, 0.0);
-            let exit_to_attach = attach_m - exit_m;
-            let robot_length_m = exit_to_attach.norm();
-            let robot_length_rate_mps =
-                exit_to_attach.dot(&(attachment_vel_world_mps - exit_vel_mps)) / robot_length_m;
-            let deflection_rad = if self.params.switches.off_vertical {
-                rope_angle_from_vertical_rad(&attach_m, &exit_m)
-            } else {
-                0.0
-            };
-            let tension_spring_n = match self.tensioner {
-                Tensioner::Ideal { force_n } => force_n,
-                _ => {
-                    self.step_tensioner(h_s, robot_length_m, robot_length_rate_mps, &mut events)?
-                }
-            };
-            let tension_robot_n = match self.tensioner {
-                Tensioner::Ideal { .. } => tension_spring_n,
-                _ => robot_side_tension_n(
-                    tension_spring_n,
-                    self.friction_coefficient,
-                    total_wrap_rad(self.params.guide.bend_wrap_total_rad(), deflection_rad),
-                    self.spring.velocity_mps,
-                    self.params.guide.direction_smoothing_mps,
-                ),
-            };
-            let force_on_robot_n =
-                if self.params.switches.off_vertical && self.params.offload != OffloadKind::Ideal {
-                    -exit_to_attach * (tension_robot_n / robot_length_m)
-                } else {
-                    Vector3::new(0.0, 0.0, tension_robot_n)
+            let attach_m = p + v * (i as f64 * h_s);
+            self.step_gantry(h_s, &attach_m, &v, &mut events);
+            let exit_i_m = self.guide_exit_world_m();
+            let exit_rate_i_mps = dir.dot(&Vector3::new(
+                self.gantry.velocity_mps.x,
+                self.gantry.velocity_mps.y,
+                0.0,
+            ));
+            let (tension_spring_n, tension_robot_n) = if ideal {
+                let Tensioner::Ideal { force_n } = self.tensioner else {
+                    unreachable!("ideal tensioner")
                 };
-            self.force_on_gantry_xy_n = -force_on_robot_n.xy();
-            let (ts0, tr0, f0) =
-                *first.get_or_insert((tension_spring_n, tension_robot_n, force_on_robot_n));
+                (force_n, force_n)
+            } else {
+                let deflection_rad = if self.params.switches.off_vertical {
+                    rope_angle_from_vertical_rad(&attach_m, &exit_i_m)
+                } else {
+                    0.0
+                };
+                let wrap_rad =
+                    total_wrap_rad(self.params.guide.bend_wrap_total_rad(), deflection_rad);
+                // the exit's own change of velocity along the rope this sub-step
+                let exit_dv_mps = exit_rate_i_mps - exit_rate_mps;
+                self.step_tensioner(h_s, &mut end, exit_dv_mps, wrap_rad, &mut events)?
+            };
+            exit_rate_mps = exit_rate_i_mps;
+            self.force_on_gantry_xy_n = if self.params.switches.off_vertical && !ideal {
+                let d = attach_m - exit_i_m;
+                d.xy() * (tension_robot_n / d.norm())
+            } else {
+                Vector2::zeros()
+            };
+            let (ts0, tr0) = *first.get_or_insert((tension_spring_n, tension_robot_n));
             tension_spring_dev_n += tension_spring_n - ts0;
             tension_robot_dev_n += tension_robot_n - tr0;
-            force_on_robot_dev_n += force_on_robot_n - f0;
-            last = (tension_spring_n, tension_robot_n, force_on_robot_n);
         }
-        let (tension_spring_n, tension_robot_n, force_on_robot_n) =
-            if self.params.switches.rope_elasticity {
-                last
-            } else {
-                let (ts0, tr0, f0) = first.unwrap_or(last);
-                (
-                    ts0 + tension_spring_dev_n / substeps,
-                    tr0 + tension_robot_dev_n / substeps,
-                    f0 + force_on_robot_dev_n / substeps,
-                )
-            };
-        self.attachment_m = attachment_world_m;
+        let (ts0, tr0) = first.unwrap_or((0.0, 0.0));
+        let tension_spring_n = ts0 + tension_spring_dev_n / substeps;
+        let tension_robot_n = tr0 + tension_robot_dev_n / substeps;
+        let force_on_robot_n = if self.params.switches.off_vertical && !ideal {
+            rope_force_on_attachment_n(tension_robot_n, &p, &exit_m)
+        } else {
+            Vector3::new(0.0, 0.0, tension_robot_n)
+        };
         if !(tension_robot_n.is_finite() && force_on_robot_n.iter().all(|f| f.is_finite())) {
             return Err(RigError::Diverged {
                 detail: format!(
@@ -476,22 +623,26 @@ impl Rig {
                 ),
             });
         }
-        let exit_m = self.guide_exit_world_m();
-        let radial_offset_m = (attachment_world_m - exit_m).xy().norm();
+        self.last_step = Some(LastStep {
+            velocity_world_mps: v,
+            force_on_robot_world_n: force_on_robot_n,
+            inverse_mass_per_kg: w,
+        });
+        let radial_offset_m = (p - exit_m).xy().norm();
         Ok(RigOutput {
             force_on_robot_world_n: force_on_robot_n,
             force_on_gantry_world_n: -force_on_robot_n,
             tension_robot_side_n: tension_robot_n,
             tension_spring_side_n: tension_spring_n,
-            spring_extension_m: self.spring.extension_m,
-            spring_velocity_mps: self.spring.velocity_mps,
-            rope_angle_rad: rope_angle_from_vertical_rad(&attachment_world_m, &exit_m),
+            spring_extension_m: spring_at_start.extension_m,
+            spring_velocity_mps: spring_at_start.velocity_mps,
+            rope_angle_rad: rope_angle_from_vertical_rad(&p, &exit_m),
             radial_offset_m,
             radial_error_n: force_on_robot_n.xy().norm(),
             vertical_error_n: tension_robot_n - force_on_robot_n.z,
             guide_exit_world_m: exit_m,
-            gantry_position_m: self.gantry.position_m,
-            gantry_velocity_mps: self.gantry.velocity_mps,
+            gantry_position_m,
+            gantry_velocity_mps,
             rope_slack: self.slack,
             at_end_stop: self.end_stop,
             events,
@@ -533,79 +684,113 @@ impl Rig {
         }
     }
 
-    /// Backward-Euler sub-step of the tensioner coordinate; returns the
-    /// spring-side rope tension at the end of the sub-step.
+    /// One backward-Euler sub-step of the tensioner coordinate and the rope's
+    /// robot end together: `m (ẋ₁ − ẋ₀) = h (T − F_pull(x₁, ẋ₁))` and
+    /// `ρ̇₁ − ρ̇₀ = h (a − w T_robot) − Δv_exit`, `T_robot = T e^(μφ tanh(ẋ₁/v_s))`.
+    /// Returns the spring-side and robot-side tensions at the end of the
+    /// sub-step and advances `end`.
     fn step_tensioner(
         &mut self,
         h_s: f64,
-        robot_length_m: f64,
-        robot_length_rate_mps: f64,
+        end: &mut RobotEnd,
+        exit_dv_mps: f64,
+        wrap_rad: f64,
         events: &mut Vec<RigEvent>,
-    ) -> Result<f64, RigError> {
+    ) -> Result<(f64, f64), RigError> {
         let x0 = self.spring.extension_m;
         let v0 = self.spring.velocity_mps;
         let m = self.mass_kg;
         let route_m = self.params.guide.route_length_m;
         let l0 = self.unstretched_length_m;
-        // Extension at which the rope is exactly at its unstretched length.
-        let x_geo = route_m + robot_length_m - l0;
+        let rho0 = end.length_m;
+        let w = end.inverse_mass_per_kg;
+        // the robot end's rate at the end of the sub-step without the rope
+        let free_rate = end.rate_mps + h_s * end.free_accel_mps2 - exit_dv_mps;
+        let mu = self.friction_coefficient;
+        let smoothing_mps = self.params.guide.direction_smoothing_mps;
+        // robot-side tension per unit spring-side tension (capstan)
+        let capstan = |v1: f64| robot_side_tension_n(1.0, mu, wrap_rad, v1, smoothing_mps);
         let tensioner = &self.tensioner;
-        let (v1, tension_n) = match self.ea_n {
+        // (ẋ₁, ρ̇₁, T)
+        let (v1, rate1, tension_n) = match self.ea_n {
             Some(ea_n) => {
                 let c = self.params.rope.damping_ns_per_m;
                 let k = ea_n / l0;
-                // Rope tension once the spring end moves at v1 over the sub-step.
-                let tension_at = |v1: f64| {
-                    let x1 = x0 + h_s * v1;
-                    rope_tension_n(
-                        ea_n,
-                        c,
-                        l0,
-                        route_m - x1 + robot_length_m,
-                        robot_length_rate_mps - v1,
-                    )
-                    .0
+                let b = k * h_s + c;
+                let stretch0 = route_m - x0 + rho0 - l0;
+                // T, ρ̇₁ and −dT/dv1 once the coils move at v1, the robot end
+                // eliminated: T = k (s₀ + h (ρ̇₁ − v1)) + c (ρ̇₁ − v1) with
+                // ρ̇₁ = ρ̇_free − h w e T (the capstan factor e's own slope is
+                // left out of the derivative; the solve is safeguarded).
+                let taut = |v1: f64| {
+                    let e = capstan(v1);
+                    let t = (k * stretch0 + b * (free_rate - v1)) / (1.0 + b * h_s * w * e);
+                    let rate1 = free_rate - h_s * w * e * t;
+                    if t > 0.0 && stretch0 + h_s * (rate1 - v1) > 0.0 {
+                        (t, rate1, b / (1.0 + b * h_s * w * e))
+                    } else {
+                        (0.0, free_rate, 0.0)
+                    }
                 };
-                // Residual g(v1) = m (v1 − v0) − h (T − P), increasing in v1.
+                // g(v1) = m (v1 − v0) − h (T − P), increasing in v1.
                 let residual = |v1: f64| {
-                    let x1 = x0 + h_s * v1;
-                    let t = tension_at(v1);
-                    let (p, p_x, p_v, _) = tensioner.pull(x1, v1);
-                    let taut = t > 0.0;
-                    let dt_dv = if taut { -(k * h_s + c) } else { 0.0 };
-                    let g = m * (v1 - v0) - h_s * (t - p);
-                    let dg = m - h_s * (dt_dv - (p_x * h_s + p_v));
-                    (g, dg)
+                    let (t, _, minus_dt_dv) = taut(v1);
+                    let (p, p_x, p_v, _) = tensioner.pull(x0 + h_s * v1, v1);
+                    (
+                        m * (v1 - v0) - h_s * (t - p),
+                        m + h_s * (minus_dt_dv + p_x * h_s + p_v),
+                    )
                 };
                 let v1 = solve_increasing(residual, v0)?;
-                (v1, tension_at(v1))
+                let (t, rate1, _) = taut(v1);
+                (v1, rate1, t)
             }
             None => {
-                // Inextensible rope: free motion unless it would need x < x_geo.
+                // Inextensible rope: free motion of both ends unless the coils
+                // would need x < x_geo = D + ρ − L0.
                 let free = |v1: f64| {
                     let (p, p_x, p_v, _) = tensioner.pull(x0 + h_s * v1, v1);
                     (m * (v1 - v0) + h_s * p, m + h_s * (p_x * h_s + p_v))
                 };
                 let v_free = solve_increasing(free, v0)?;
-                if x0 + h_s * v_free < x_geo {
-                    let v1 = (x_geo - x0) / h_s;
-                    let (g, _) = free(v1);
-                    (v1, (g / h_s).max(0.0))
+                let x_geo = |rate1: f64| route_m + rho0 + h_s * rate1 - l0;
+                if x0 + h_s * v_free >= x_geo(free_rate) {
+                    (v_free, free_rate, 0.0)
                 } else {
-                    (v_free, 0.0)
+                    // taut: the coils follow the robot end, ẋ₁ = (x_geo − x₀)/h;
+                    // T = m (ẋ₁ − ẋ₀)/h + P, and ρ̇₁ = ρ̇_free − h w T_robot.
+                    let tension = |rate1: f64| {
+                        let v1 = (x_geo(rate1) - x0) / h_s;
+                        let (p, p_x, p_v, _) = tensioner.pull(x0 + h_s * v1, v1);
+                        (v1, m * (v1 - v0) / h_s + p, m / h_s + p_x * h_s + p_v)
+                    };
+                    let residual = |rate1: f64| {
+                        let (v1, t, dt_dr) = tension(rate1);
+                        let e = capstan(v1);
+                        (
+                            rate1 - free_rate + h_s * w * e * t,
+                            1.0 + h_s * w * e * dt_dr,
+                        )
+                    };
+                    let rate1 = solve_increasing(residual, free_rate)?;
+                    let (v1, t, _) = tension(rate1);
+                    (v1, rate1, t.max(0.0))
                 }
             }
         };
         let x1 = x0 + h_s * v1;
-        if !(x1.is_finite() && v1.is_finite() && tension_n.is_finite()) {
+        if !(x1.is_finite() && v1.is_finite() && rate1.is_finite() && tension_n.is_finite()) {
             return Err(RigError::Diverged {
-                detail: format!("tensioner state x = {x1} m, v = {v1} m/s"),
+                detail: format!("tensioner state x = {x1} m, v = {v1} m/s, rope rate {rate1} m/s"),
             });
         }
         self.spring = SpringState {
             extension_m: x1,
             velocity_mps: v1,
         };
+        end.rate_mps = rate1;
+        end.length_m = rho0 + h_s * rate1;
+        let x_geo = route_m + end.length_m - l0;
         let slack = x1 > x_geo + 1e-12 && tension_n == 0.0;
         if slack && !self.slack {
             events.push(RigEvent::Slack { extension_m: x1 });
@@ -621,7 +806,7 @@ impl Rig {
             });
         }
         self.end_stop = side;
-        Ok(tension_n)
+        Ok((tension_n, tension_n * capstan(v1)))
     }
 }
 

@@ -227,17 +227,30 @@ fn stable_and_step_size_independent_at_dyneema_stiffness() {
     params.gantry.mode = FollowMode::Fixed;
     for parasitic_mass in [true, false] {
         params.switches.parasitic_mass = parasitic_mass;
+        // The mean tension over each 50 ms (the impulse the robot receives):
+        // each output is its step's mean, over a window that depends on the
+        // step, and the tension switches by ±17 N within about a millisecond
+        // when the capstan friction reverses; the rig extrapolates a
+        // prescribed motion over a step from its velocity and last
+        // acceleration, which moves that switch by up to a step.
         let sample = |dt_s: f64| {
             let mut rig = Rig::new(params.clone(), START, 0).expect("valid");
+            let per_window = (0.05 / dt_s).round() as usize;
+            let per_sample = (0.05 / dt_s).round() as usize;
             let mut tensions = Vec::new();
-            let steps = (0.5 / dt_s).round() as usize;
+            let mut window = Vec::new();
+            let steps = (0.505 / dt_s).round() as usize;
             for i in 1..=steps {
                 let t_s = i as f64 * dt_s;
                 let p = START + Vector3::new(0.05 * t_s, 0.0, 0.03 * (12.0 * t_s).sin());
                 let v = Vector3::new(0.05, 0.0, 0.36 * (12.0 * t_s).cos());
                 let out = rig.step(dt_s, p, v).expect("stable");
-                if i % (0.05 / dt_s).round() as usize == 0 {
-                    tensions.push(out.tension_robot_side_n);
+                if i >= per_sample && i % per_sample < per_window {
+                    window.push(out.tension_robot_side_n);
+                    if window.len() == per_window {
+                        tensions.push(window.iter().sum::<f64>() / per_window as f64);
+                        window.clear();
+                    }
                 }
             }
             tensions
@@ -443,7 +456,9 @@ fn shake(params: &RigParams, amplitude_m: f64, omega_radps: f64) -> Shaken {
     let dt_s = 1e-3;
     let (mut t_sin, mut t_cos, mut s_sin, mut s_cos, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0);
     let mut max_stretch_change_m: f64 = 0.0;
-    for i in 1..=1000 {
+    for i in 0..=1000 {
+        // the attachment's state at the start of the step, where the output's
+        // tensioner state is given
         let t_s = f64::from(i) * dt_s;
         let (s, c) = (omega_radps * t_s).sin_cos();
         let u_m = amplitude_m * (1.0 - c);
@@ -540,10 +555,9 @@ fn rope_elasticity_off_makes_the_springs_follow_the_robot_one_to_one() {
 
 /// With an inextensible rope the springs' inertia reaches the robot
 /// undiminished: the tension ripple is `m ω² A` (the springs accelerate with
-/// the robot). The coils' velocity change falls into the first sub-step of
-/// each step (the attachment is interpolated linearly), so this holds only
-/// because `Rig::step` reports, and the coupled simulation applies, the mean
-/// of the sub-steps' forces rather than the last one.
+/// the robot). `Rig::step` reports, and the coupled simulation applies, the
+/// step's mean tension, in which the coils follow the attachment's
+/// extrapolated motion over the step.
 #[test]
 fn inextensible_rope_passes_the_coil_inertia_to_the_robot() {
     let mut params = inertia_and_rope();

@@ -18,7 +18,7 @@ use crate::actuator::{
 };
 use crate::model::{Geometry, JointKind, ModelError, RobotModel};
 use crate::reduced::{ContactSolverParams, JointDrive, ReducedArticulation, ReducedError};
-use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -716,6 +716,39 @@ impl RobotWorld {
     /// Velocity of a point fixed to link `link`, given in world coordinates (m/s).
     pub fn point_velocity(&self, link: usize, point_world_m: &Vector3<f64>) -> Vector3<f64> {
         self.link_point_velocity(link, point_world_m)
+    }
+
+    /// Inverse effective mass of the world point `point_world_m` fixed to link
+    /// `link`, 1/kg (3×3, world axes): the point's velocity change per unit
+    /// impulse applied at it in the next step, without contacts (they can only
+    /// make it heavier). The reduced engine: `J H⁻¹ Jᵀ` of the whole
+    /// articulation, with its implicit joint drives, as factorized in the last
+    /// step. rapier's engines: the link alone as a free rigid body,
+    /// `I/m − [r]× I⁻¹ [r]×` (r from its centre of mass), an upper bound: the
+    /// joints and the other links can only make the point heavier (zero for a
+    /// welded base).
+    pub fn point_inverse_mass_per_kg(
+        &self,
+        link: usize,
+        point_world_m: &Vector3<f64>,
+    ) -> Result<Matrix3<f64>, WorldError> {
+        if link >= self.model.links.len() {
+            return Err(WorldError::NoLink(link));
+        }
+        if let Some(r) = &self.reduced {
+            return Ok(r.point_inverse_mass_per_kg(link, point_world_m));
+        }
+        if link == 0 && self.params.fixed_base {
+            return Ok(Matrix3::zeros());
+        }
+        let l = &self.model.links[link];
+        let pose = self.link_pose(link);
+        let rot = pose.rotation.to_rotation_matrix();
+        let inertia = rot.matrix() * l.inertia_kgm2 * rot.matrix().transpose();
+        let r = point_world_m - (pose * Point3::from(l.com_in_link_m)).coords;
+        let rx = r.cross_matrix();
+        let inv = inertia.try_inverse().unwrap_or_else(Matrix3::zeros);
+        Ok(Matrix3::identity() / l.mass_kg - rx * inv * rx)
     }
 
     /// Pose of the named model frame (e.g. `rope_attachment`) in the world.

@@ -507,6 +507,16 @@ impl ReducedArticulation {
             du: vec![0.0; n],
         };
         s.kinematics();
+        // a factorization at the start state, for `point_inverse_mass_per_kg`
+        // before the first step (every step refactors)
+        s.bodies_in_origin_frame();
+        s.mass_matrix();
+        s.h_factor.copy_from_slice(&s.h);
+        for k in 0..nj {
+            let dof = base_dofs + k;
+            s.h_factor[dof * n + dof] += s.armature_kgm2[k];
+        }
+        s.factor()?;
         Ok(s)
     }
 
@@ -612,6 +622,28 @@ impl ReducedArticulation {
                 i_kgm2: ic + (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * m,
             },
         )
+    }
+
+    /// Inverse effective mass of the world point `p_world_m` fixed to body `body`,
+    /// 1/kg (3×3, world axes): the point's velocity change per unit impulse
+    /// applied at it, `J H⁻¹ Jᵀ`, with the factorized mass matrix of the last
+    /// step's solve (armature and the implicit drives' `dt (kd + dt kp)`
+    /// included; at the start state's without drives) and without contacts or
+    /// limits, which can only make the point heavier.
+    pub fn point_inverse_mass_per_kg(&self, body: usize, p_world_m: &Vector3<f64>) -> Matrix3<f64> {
+        let n = self.n;
+        let mut rows = vec![0.0; 3 * n];
+        for (a, row) in rows.chunks_mut(n).enumerate() {
+            let mut e = Vector3::zeros();
+            e[a] = 1.0;
+            self.point_row(body, p_world_m, &e, row);
+            self.solve_lt(row);
+        }
+        Matrix3::from_fn(|a, b| {
+            (0..n)
+                .map(|k| rows[a * n + k] * rows[b * n + k] / self.h_factor[k * n + k])
+                .sum()
+        })
     }
 
     /// Kinetic energy ½ uᵀ H u (J) at the current state.

@@ -211,7 +211,7 @@ impl Scenario {
         }
         self.controller.check(&mut c, self.sim.dt_s);
         self.command.check(&mut c);
-        self.sim.check(&mut c);
+        self.sim.check(&mut c, self.environment.has_rig());
         self.output.check(&mut c);
         if c.violations.is_empty() {
             Ok(())

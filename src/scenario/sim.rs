@@ -9,6 +9,14 @@ pub const MIN_DT_S: f64 = 1e-4;
 /// Largest physics step accepted, s: beyond it contact and the PD loop lose
 /// stability for a robot of Magnecko's size.
 pub const MAX_DT_S: f64 = 0.01;
+/// Largest physics step accepted in mode `rig`, s. The rig solves the rope,
+/// the coils and the guide friction together with the robot's effective mass
+/// at the tie point, but takes the robot's own acceleration (everything but
+/// the rope) from the step before; the friction's steep slope (μφT/v_s ≈ 4 kN·s/m)
+/// locks the rope end, so that lag feeds back through the robot's joints, and
+/// at 10 ms it rings in a period-2 cycle (measured ±10.8 N on the hanging
+/// Magnecko; still at 8 ms; docs/simulation.md).
+pub const MAX_RIG_DT_S: f64 = 0.008;
 /// Most solver substeps or stabilisation passes accepted per step.
 pub const MAX_SOLVER_PASSES: usize = 16;
 /// Longest run accepted, s.
@@ -77,8 +85,20 @@ impl SimParams {
         (self.duration_s / self.dt_s - 1e-9).ceil().max(0.0) as u64
     }
 
-    pub(crate) fn check(&self, c: &mut Checker) {
+    pub(crate) fn check(&self, c: &mut Checker, rig: bool) {
         c.closed("sim.dt_s", self.dt_s, MIN_DT_S, MAX_DT_S, "s");
+        if rig && self.dt_s > MAX_RIG_DT_S && self.dt_s <= MAX_DT_S {
+            c.push(
+                "sim.dt_s",
+                format!(
+                    "value {} is out of range in mode `rig`; allowed range [{MIN_DT_S}, {MAX_RIG_DT_S}] s \
+                     (above {} ms the rope's guide friction, solved with the robot's effective mass but \
+                     the robot's own acceleration one step old, rings in a period-2 cycle: docs/simulation.md)",
+                    self.dt_s,
+                    MAX_RIG_DT_S * 1e3
+                ),
+            );
+        }
         c.open_closed("sim.duration_s", self.duration_s, 0.0, MAX_DURATION_S, "s");
         let max = MAX_SOLVER_PASSES as u64;
         c.closed_int(
@@ -108,6 +128,30 @@ mod tests {
     }
 
     #[test]
+    fn rig_mode_rejects_steps_above_8_ms_and_says_why() {
+        let mut c = Checker::default();
+        SimParams {
+            dt_s: 0.01,
+            ..Default::default()
+        }
+        .check(&mut c, true);
+        assert_eq!(c.violations.len(), 1);
+        assert!(
+            c.violations[0].message.contains("0.008"),
+            "{:?}",
+            c.violations
+        );
+        assert!(c.violations[0].message.contains("period-2"));
+        let mut c = Checker::default();
+        SimParams {
+            dt_s: 0.008,
+            ..Default::default()
+        }
+        .check(&mut c, true);
+        assert!(c.violations.is_empty());
+    }
+
+    #[test]
     fn step_outside_range_is_rejected() {
         for dt_s in [0.0, 5e-5, 0.02, f64::NAN] {
             let mut c = Checker::default();
@@ -115,7 +159,7 @@ mod tests {
                 dt_s,
                 ..Default::default()
             }
-            .check(&mut c);
+            .check(&mut c, false);
             assert_eq!(c.violations.len(), 1, "dt_s = {dt_s}");
             assert_eq!(c.violations[0].field, "sim.dt_s");
         }

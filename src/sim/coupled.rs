@@ -6,22 +6,25 @@
 //! [`StepHook`](robot::control::runner::StepHook). One physics step from t to
 //! t + dt (see `docs/simulation.md`):
 //!
-//! 1. `before_step`: read the attachment point p(t) and its velocity v(t)
-//!    from the robot;
-//! 2. advance the rig over [t − dt, t] to that attachment state
-//!    ([`rig::Rig::step`]; the stiff tensioner–rope coordinate is sub-stepped
-//!    with backward Euler inside, the gantry with it), which gives the rope
-//!    force F(t) on the robot and −F(t) on the gantry;
-//! 3. apply F(t) at p(t) on the attachment link (and, with
+//! 1. `before_step`: read the attachment point p(t), its velocity v(t) and
+//!    its inverse effective mass W = J H⁻¹ Jᵀ from the robot's engine;
+//! 2. advance the rig over [t, t + dt] from that state
+//!    ([`rig::Rig::step_with`]: the robot's end of the rope, a point of
+//!    inverse mass ûᵀ W û along the rope, is integrated with the tensioner,
+//!    the rope and the guide in the rig's backward-Euler sub-steps), which
+//!    gives the step's mean rope force F on the robot, along the rope's
+//!    direction at p(t), and −F on the gantry;
+//! 3. apply F at p(t) on the attachment link (and, with
 //!    `legs_feel_earth_gravity` off, the ideal lifts on the leg links);
 //! 4. the runner sets the joint command (PD + leg gravity compensation) and
 //!    the robot's engine (`sim.articulation`; default the reduced one)
 //!    advances the robot to t + dt;
 //! 5. `after_step`: sample the vertical ground load of that step.
 //!
-//! The coupling is explicit (the robot sees the force of the start of its
-//! step); it is stable because the rope's stiffness against the robot's mass
-//! gives ω·dt ≈ 0.1 at dt = 2 ms, far inside the explicit limit of 2.
+//! The rope, the coils and the guide friction are implicit against the
+//! robot's inertia along the rope; the rest of the robot's dynamics enter as
+//! the last step's acceleration. docs/simulation.md gives the stability and
+//! energy argument and the measured energy error.
 //! Blow-ups (non-finite state, an exploding velocity, an end stop hit, the rope
 //! slack for longer than [`BlowUpLimits::max_slack_s`]) stop the step with
 //! [`SimError::BlowUp`] naming the time and the cause.
@@ -357,9 +360,13 @@ impl RigCoupling {
         let stats = &mut self.stats;
         let limits = &self.limits;
         let p = (poses[link.attachment_link] * Point3::from(link.attachment_in_link_m)).coords;
-        let v = world.point_velocity(link.attachment_link, &p);
+        let attachment = rig::Attachment {
+            position_world_m: p,
+            velocity_world_mps: world.point_velocity(link.attachment_link, &p),
+            inverse_mass_per_kg: world.point_inverse_mass_per_kg(link.attachment_link, &p)?,
+        };
         let start = std::time::Instant::now();
-        let out = link.rig.step(dt_s, p, v);
+        let out = link.rig.step_with(dt_s, &attachment);
         stats.rig_wall_s += start.elapsed().as_secs_f64();
         let out = out.map_err(|e| match e {
             rig::RigError::Diverged { detail } => Self::blow_up(
