@@ -1,0 +1,1 @@
+"""The oracle suite's checks: one `check_<name>.py` per check."""
