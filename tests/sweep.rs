@@ -123,6 +123,23 @@ fn a_tiny_real_sweep_writes_rows_resumes_and_plots() {
         .unwrap();
     assert!(status.success());
     assert!(std::fs::metadata(&png).unwrap().len() > 2000);
+    // A misspelled figure is refused where it is written, with the closest.
+    let output = bin()
+        .args([
+            "plot",
+            out.to_str().unwrap(),
+            "--x",
+            "rig.mount.mount_height_m",
+        ])
+        .args(["--y", "duty_facter"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("--y") && stderr.contains("did you mean `duty_factor`"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -62,6 +62,21 @@ pub fn run(args: &PlotArgs) -> ExitCode {
 /// Draw the chart; the file written.
 pub fn execute(args: &PlotArgs) -> Result<PathBuf, sweep::SweepError> {
     let manifest = Manifest::read(&args.dir)?;
+    // Every name is an axis path of the study, a fixed column or a figure
+    // of the registry, checked before the results are read.
+    let x = (args.kind != KindArg::Histogram).then_some(("--x", &args.x));
+    let names = x
+        .into_iter()
+        .chain(args.y.iter().map(|y| ("--y", y)))
+        .chain(args.group.iter().map(|g| ("--group", g)));
+    for (option, name) in names {
+        sweep::study::check_plot_column(name, &manifest.params).map_err(|message| {
+            sweep::SweepError::Plot {
+                path: args.dir.clone(),
+                message: format!("{option}: {message}"),
+            }
+        })?;
+    }
     let results = sweep::Results::read(&args.dir.join(sweep::RESULTS_FILE), manifest.params.len())?;
     let kind = match args.kind {
         KindArg::Line => PlotKind::Line,

@@ -223,20 +223,20 @@ impl RunSpec {
     }
 }
 
-/// A plot column is a fixed column (`run_id`, `status`, `error`), an axis
-/// path of the study or a figure; anything else is an error naming the
-/// closest of them.
-fn check_plot_column(name: &str, axes: &[Axis]) -> Result<(), String> {
-    if FIXED_COLUMNS.contains(&name) || axes.iter().any(|a| a.path == name) {
+/// A plot column is a fixed column (`run_id`, `status`, `error`), one of the
+/// study's `axis_paths` or a figure; anything else is an error naming the
+/// closest of them (used for a study's `[[plot]]` and for `plot`'s options).
+pub fn check_plot_column(name: &str, axis_paths: &[String]) -> Result<(), String> {
+    if FIXED_COLUMNS.contains(&name) || axis_paths.iter().any(|a| a == name) {
         return Ok(());
     }
     let unknown = match Figure::from_name(name) {
         Ok(_) => return Ok(()),
         Err(e) => e,
     };
-    let axis_hint = axes
+    let axis_hint = axis_paths
         .iter()
-        .map(|a| (strsim::jaro_winkler(&a.path, name), a.path.as_str()))
+        .map(|a| (strsim::jaro_winkler(a, name), a.as_str()))
         .filter(|(score, _)| *score > 0.8)
         .max_by(|a, b| a.0.total_cmp(&b.0));
     let figure_hint = unknown
@@ -248,7 +248,7 @@ fn check_plot_column(name: &str, axes: &[Axis]) -> Result<(), String> {
     }
     .map(|n| format!(" (did you mean `{n}`?)"))
     .unwrap_or_default();
-    let paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
+    let paths: Vec<&str> = axis_paths.iter().map(String::as_str).collect();
     Err(format!(
         "`{name}` is not a column{hint}: a plot names an axis path ({}), `run_id`, `status`, \
          `error` or one of the {} figures (docs/studies.md)",
@@ -345,8 +345,9 @@ impl Study {
                 .enumerate()
                 .map(|(j, y)| (format!("y[{j}]"), y));
             let group = plot.group.as_ref().map(|g| ("group".to_owned(), g));
+            let axis_paths: Vec<String> = axes.iter().map(|a| a.path.clone()).collect();
             for (field, name) in x.into_iter().chain(ys).chain(group) {
-                check_plot_column(name, &axes)
+                check_plot_column(name, &axis_paths)
                     .map_err(|m| bad(format!("plot[{i}].{field}: {m}")))?;
             }
         }
