@@ -30,7 +30,9 @@ pub struct BlowUpSummary {
 
 /// The summary of a run. Timing fields (`steps_per_s`, `real_time_factor`,
 /// `wall_time_s`, `wall_time_split_s`) depend on the machine; every other
-/// field is a pure function of the scenario and its seed.
+/// field is a pure function of the scenario and its seed. The timing fields
+/// are left out of `summary.json` (which is byte-identical between identical
+/// runs) and written to `timing.json` instead ([`Summary::timing`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     /// Scenario name.
@@ -89,18 +91,45 @@ pub struct Summary {
     /// Total mass of the robot as simulated, kg.
     pub rigged_mass_kg: f64,
     /// Physics steps per wall-clock second (timing).
+    #[serde(skip)]
     pub steps_per_s: f64,
     /// Simulated seconds per wall-clock second (timing).
+    #[serde(skip)]
     pub real_time_factor: f64,
     /// Wall-clock time of the stepping loop, s (timing).
+    #[serde(skip)]
     pub wall_time_s: f64,
     /// Where the stepping loop's wall-clock time went, s (timing).
+    #[serde(skip)]
     pub wall_time_split_s: WallTimeSplit,
     /// Set when the run stopped early.
     pub blow_up: Option<BlowUpSummary>,
 }
 
+/// The machine-dependent part of a run's summary: `timing.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Timing {
+    /// Physics steps per wall-clock second.
+    pub steps_per_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+    /// Wall-clock time of the stepping loop, s.
+    pub wall_time_s: f64,
+    /// Where the stepping loop's wall-clock time went, s.
+    pub wall_time_split_s: WallTimeSplit,
+}
+
 impl Summary {
+    /// The timing fields, as written to `timing.json`.
+    pub fn timing(&self) -> Timing {
+        Timing {
+            steps_per_s: self.steps_per_s,
+            real_time_factor: self.real_time_factor,
+            wall_time_s: self.wall_time_s,
+            wall_time_split_s: self.wall_time_split_s,
+        }
+    }
+
     /// The summary without its machine-dependent timing fields (zeroed), for
     /// determinism checks.
     pub fn without_timing(&self) -> Summary {

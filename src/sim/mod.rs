@@ -44,6 +44,9 @@ pub use metrics::Summary;
 
 /// Name of the summary file a run writes into its output folder.
 pub const SUMMARY_FILE: &str = "summary.json";
+/// Name of the run's timing file (steps per second, real-time factor, wall
+/// time and its split): kept apart so that `summary.json` is reproducible.
+pub const TIMING_FILE: &str = "timing.json";
 /// Name of the time-series file a run writes into its output folder.
 pub const TIMESERIES_FILE: &str = "timeseries.csv";
 /// Name of the recording a run writes into its output folder.
@@ -315,6 +318,7 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
     }
     if let Some(dir) = &opts.out_dir {
         output::write_summary(&dir.join(SUMMARY_FILE), &summary)?;
+        output::write_timing(&dir.join(TIMING_FILE), &summary)?;
     }
     let result = RunResult {
         summary,

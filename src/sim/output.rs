@@ -194,13 +194,23 @@ fn csv_error(path: &Path, e: csv::Error) -> SimError {
     }
 }
 
-/// Write `summary.json` (pretty-printed, one key per line).
+/// Write `summary.json` (pretty-printed, one key per line; no timing
+/// fields, so identical runs give identical files).
 pub fn write_summary(path: &Path, summary: &Summary) -> Result<(), SimError> {
+    write_json(path, summary)
+}
+
+/// Write `timing.json`: the machine-dependent timing of the run.
+pub fn write_timing(path: &Path, summary: &Summary) -> Result<(), SimError> {
+    write_json(path, &summary.timing())
+}
+
+fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), SimError> {
     let io = |source| SimError::Io {
         path: path.to_owned(),
         source,
     };
-    let text = serde_json::to_string_pretty(summary)
+    let text = serde_json::to_string_pretty(value)
         .map_err(|e| io(std::io::Error::other(e.to_string())))?;
     let mut file = File::create(path).map_err(io)?;
     file.write_all(text.as_bytes()).map_err(io)?;
