@@ -252,20 +252,32 @@ impl RobotModel {
             parent_of[j.child] = Some(j.parent);
         }
         let mut sorted = Vec::with_capacity(joints.len());
-        let mut stack = vec![0usize];
         let mut visited = vec![false; n];
-        // depth-first, siblings in the given order
-        fn visit(l: usize, joints: &[Joint], sorted: &mut Vec<usize>, visited: &mut [bool]) {
-            visited[l] = true;
-            for (i, j) in joints.iter().enumerate() {
-                if j.parent == l && !visited[j.child] {
-                    sorted.push(i);
-                    visit(j.child, joints, sorted, visited);
+        // Depth-first, siblings in the given order; with an explicit stack
+        // and child lists, so that a long chain neither overflows the call
+        // stack nor costs time quadratic in its length.
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (i, j) in joints.iter().enumerate() {
+            children[j.parent].push(i);
+        }
+        let mut stack: Vec<(usize, usize)> = vec![(0, 0)];
+        visited[0] = true;
+        while let Some(&mut (l, ref mut next)) = stack.last_mut() {
+            match children[l].get(*next) {
+                Some(&i) => {
+                    *next += 1;
+                    let child = joints[i].child;
+                    if !visited[child] {
+                        visited[child] = true;
+                        sorted.push(i);
+                        stack.push((child, 0));
+                    }
+                }
+                None => {
+                    stack.pop();
                 }
             }
         }
-        stack.clear();
-        visit(0, &joints, &mut sorted, &mut visited);
         if let Some(l) = visited.iter().position(|v| !v) {
             return Err(ModelError::NotATree(format!(
                 "link `{}` is not connected to the base `{}`",
@@ -344,16 +356,19 @@ impl RobotModel {
 
     /// Links in the subtree below (and including) `link`.
     pub fn subtree(&self, link: usize) -> Vec<usize> {
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); self.links.len()];
+        for j in &self.joints {
+            if j.parent < children.len() {
+                children[j.parent].push(j.child);
+            }
+        }
         let mut out = vec![link];
         let mut i = 0;
         while i < out.len() {
             let l = out[i];
-            out.extend(
-                self.joints
-                    .iter()
-                    .filter(|j| j.parent == l)
-                    .map(|j| j.child),
-            );
+            if let Some(c) = children.get(l) {
+                out.extend_from_slice(c);
+            }
             i += 1;
         }
         out
@@ -361,9 +376,13 @@ impl RobotModel {
 
     /// Leaf links (no child joint) other than the base: the feet of a legged robot.
     pub fn leaf_links(&self) -> Vec<usize> {
-        (1..self.links.len())
-            .filter(|&l| !self.joints.iter().any(|j| j.parent == l))
-            .collect()
+        let mut has_child = vec![false; self.links.len()];
+        for j in &self.joints {
+            if let Some(h) = has_child.get_mut(j.parent) {
+                *h = true;
+            }
+        }
+        (1..self.links.len()).filter(|&l| !has_child[l]).collect()
     }
 
     /// Mass properties at joint positions `q` (actuated order); CoM in the base frame.
@@ -491,13 +510,42 @@ impl RobotModel {
     /// shapes, frames and child joints move to the parent; the merged link's name
     /// becomes a frame of the parent. Actuated joint order is preserved.
     pub fn merged(&self) -> RobotModel {
-        let mut m = self.clone();
-        while let Some(ji) = m.joints.iter().position(|j| j.kind == JointKind::Fixed) {
-            let j = m.joints[ji].clone();
-            let parent_from_child = j.parent_from_joint;
-            let child = m.links[j.child].clone();
+        // One pass over the joints in model (depth-first) order, as the
+        // one-joint-at-a-time merge would go, but without its quadratic
+        // renumbering: `target[l]` is the link that `l` ends up in and
+        // `target_from[l]` its pose there (None: `l` is its own target).
+        let n = self.links.len();
+        let mut target: Vec<usize> = (0..n).collect();
+        let mut target_from: Vec<Option<Isometry3<f64>>> = vec![None; n];
+        let mut links = self.links.clone();
+        let mut frames = self.frames.clone();
+        let mut merged_frames = Vec::new();
+        // Frames on a link that is merged later move with it.
+        let mut frames_on: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (i, f) in frames.iter().enumerate() {
+            if f.link < n {
+                frames_on[f.link].push(i);
+            }
+        }
+        let mut joints = Vec::with_capacity(self.joints.len());
+        for j in &self.joints {
+            let parent = target[j.parent];
+            let parent_from_joint = match target_from[j.parent] {
+                Some(t) => t * j.parent_from_joint,
+                None => j.parent_from_joint,
+            };
+            if j.kind != JointKind::Fixed {
+                joints.push(Joint {
+                    parent,
+                    parent_from_joint,
+                    ..j.clone()
+                });
+                continue;
+            }
+            let parent_from_child = parent_from_joint;
+            let child = self.links[j.child].clone();
             // merge inertials
-            let p = &mut m.links[j.parent];
+            let p = &mut links[parent];
             let c_child = (parent_from_child * Point3::from(child.com_in_link_m)).coords;
             let mass = p.mass_kg + child.mass_kg;
             if mass > 0.0 {
@@ -517,37 +565,44 @@ impl RobotModel {
                     geometry: s.geometry.clone(),
                 });
             }
-            let (parent, child_i) = (j.parent, j.child);
-            for f in &mut m.frames {
-                if f.link == child_i {
-                    f.link = parent;
-                    f.link_from_frame = parent_from_child * f.link_from_frame;
-                }
+            let child_i = j.child;
+            for &fi in &frames_on[child_i] {
+                let f = &mut frames[fi];
+                f.link = parent;
+                f.link_from_frame = parent_from_child * f.link_from_frame;
             }
-            m.frames.push(Frame {
+            merged_frames.push(Frame {
                 name: child.name.clone(),
                 link: parent,
                 link_from_frame: parent_from_child,
             });
-            for jj in &mut m.joints {
-                if jj.parent == child_i {
-                    jj.parent = parent;
-                    jj.parent_from_joint = parent_from_child * jj.parent_from_joint;
-                }
-            }
-            m.joints.remove(ji);
-            // drop the child link and renumber
-            m.links.remove(child_i);
-            let fix = |i: usize| if i > child_i { i - 1 } else { i };
-            for jj in &mut m.joints {
-                jj.parent = fix(jj.parent);
-                jj.child = fix(jj.child);
-            }
-            for f in &mut m.frames {
-                f.link = fix(f.link);
+            target[child_i] = parent;
+            target_from[child_i] = Some(parent_from_child);
+        }
+        frames.extend(merged_frames);
+        // Drop the merged links and renumber.
+        let mut new_index = vec![usize::MAX; n];
+        let mut kept = Vec::with_capacity(n);
+        for (l, link) in links.into_iter().enumerate() {
+            if target[l] == l {
+                new_index[l] = kept.len();
+                kept.push(link);
             }
         }
-        m
+        for jj in &mut joints {
+            jj.parent = new_index[jj.parent];
+            jj.child = new_index[jj.child];
+        }
+        for f in &mut frames {
+            f.link = new_index[target[f.link]];
+        }
+        RobotModel {
+            name: self.name.clone(),
+            links: kept,
+            joints,
+            frames,
+            default_q: self.default_q.clone(),
+        }
     }
 }
 

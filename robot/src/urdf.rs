@@ -456,6 +456,12 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
         });
     }
 
+    // Name look-ups by hash, so that loading is linear in the file's size.
+    let fixed_children: std::collections::HashSet<&str> = raw_joints
+        .iter()
+        .filter(|j| j.kind == JointKind::Fixed)
+        .map(|j| j.child.as_str())
+        .collect();
     let mut links = Vec::new();
     for l in robot.children().filter(|c| c.has_tag_name("link")) {
         let name = l.attribute("name").ok_or(UrdfError::Missing {
@@ -463,9 +469,7 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
             what: "name".into(),
         })?;
         let el = format!("link `{name}`");
-        let fixed_child = raw_joints
-            .iter()
-            .any(|j| j.child == name && j.kind == JointKind::Fixed);
+        let fixed_child = fixed_children.contains(name);
         let mut mass = 0.0;
         let mut com = Vector3::zeros();
         let mut inertia = Matrix3::zeros();
@@ -602,8 +606,10 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
         });
     }
     // root: the link that is nobody's child
+    let children: std::collections::HashSet<&str> =
+        raw_joints.iter().map(|j| j.child.as_str()).collect();
     let roots: Vec<usize> = (0..links.len())
-        .filter(|&i| !raw_joints.iter().any(|j| j.child == links[i].name))
+        .filter(|&i| !children.contains(links[i].name.as_str()))
         .collect();
     if roots.len() != 1 {
         return Err(ModelError::NotATree(format!(
@@ -613,10 +619,16 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
         .into());
     }
     links.swap(0, roots[0]);
+    // The first link of each name, as a linear search would find it.
+    let mut by_name: std::collections::HashMap<&str, usize> =
+        std::collections::HashMap::with_capacity(links.len());
+    for (i, l) in links.iter().enumerate() {
+        by_name.entry(l.name.as_str()).or_insert(i);
+    }
     let index = |joint: &str, name: &str| {
-        links
-            .iter()
-            .position(|l| l.name == name)
+        by_name
+            .get(name)
+            .copied()
             .ok_or_else(|| UrdfError::UnknownLink {
                 joint: joint.into(),
                 link: name.into(),
