@@ -125,6 +125,19 @@ pub enum IdentifyError {
         "line 1: missing column `{0}` (required: height_m, direction, reading_n; plus weight_n or --robot-weight-n)"
     )]
     MissingColumn(String),
+    /// An option is out of its range.
+    #[error("{name} = {value} is out of range; allowed range {allowed}")]
+    Option {
+        /// The option, e.g. `--reference-height-m`.
+        name: String,
+        /// The value given.
+        value: f64,
+        /// The allowed interval with its unit.
+        allowed: String,
+    },
+    /// An iterative step of the fit did not converge.
+    #[error("the fit did not converge: {0}")]
+    NotConverged(String),
     /// Not enough rows for the fit.
     #[error(
         "only {rows} data rows (lines 2 to {last_line}); at least {needed} are needed to fit 4 parameters with residuals"
@@ -141,6 +154,46 @@ pub enum IdentifyError {
 
 /// Least number of readings accepted.
 pub const MIN_READINGS: usize = 6;
+
+/// Largest |height| accepted (readings and `--reference-height-m`), m: far
+/// beyond any rig's stroke, small enough that the fit's numbers stay finite.
+pub const MAX_ABS_HEIGHT_M: f64 = 100.0;
+/// Largest |scale reading| and weight accepted, N (a 100 t robot).
+pub const MAX_ABS_FORCE_N: f64 = 1e6;
+/// Most iterations of the SVD behind the identifiability check.
+pub const MAX_SVD_ITERATIONS: usize = 1000;
+
+/// Check that `value` lies in [−`max_abs`, `max_abs`] (or (0, `max_abs`]
+/// when `positive`); the message names the field, value, interval and unit.
+fn check_range(value: f64, max_abs: f64, positive: bool, unit: &str) -> Result<f64, String> {
+    let ok = value.is_finite()
+        && value <= max_abs
+        && if positive {
+            value > 0.0
+        } else {
+            value >= -max_abs
+        };
+    if ok {
+        Ok(value)
+    } else if positive {
+        Err(format!(
+            "value {value} is out of range; allowed range (0, {max_abs}] {unit}"
+        ))
+    } else {
+        Err(format!(
+            "value {value} is out of range; allowed range [-{max_abs}, {max_abs}] {unit}"
+        ))
+    }
+}
+
+/// Check `--reference-height-m`: finite, within ±[`MAX_ABS_HEIGHT_M`].
+pub fn check_reference_height(value: f64) -> Result<f64, IdentifyError> {
+    check_range(value, MAX_ABS_HEIGHT_M, false, "m").map_err(|_| IdentifyError::Option {
+        name: "--reference-height-m".into(),
+        value,
+        allowed: format!("[-{MAX_ABS_HEIGHT_M}, {MAX_ABS_HEIGHT_M}] m"),
+    })
+}
 
 /// Parse readings from CSV text. Columns (header names, any order):
 /// `height_m`, `direction` (`up`/`down`), `reading_n` are required;
@@ -189,8 +242,15 @@ pub fn parse_csv(
                 }),
             }
         };
-        let height_m = num(c_h, "height_m")?;
-        let reading_n = num(c_r, "reading_n")?;
+        let ranged = |c: usize, name: &str, max_abs: f64, positive: bool, unit: &str| {
+            let v = num(c, name)?;
+            check_range(v, max_abs, positive, unit).map_err(|m| IdentifyError::Line {
+                line,
+                message: format!("column `{name}`: {m}"),
+            })
+        };
+        let height_m = ranged(c_h, "height_m", MAX_ABS_HEIGHT_M, false, "m")?;
+        let reading_n = ranged(c_r, "reading_n", MAX_ABS_FORCE_N, false, "N")?;
         let dir = rec.get(c_d).unwrap_or("");
         let direction = match dir.to_ascii_lowercase().as_str() {
             "up" => Direction::Up,
@@ -203,14 +263,18 @@ pub fn parse_csv(
             }
         };
         let weight_n = match (c_w, default_weight_n) {
-            (Some(c), _) => num(c, "weight_n")?,
-            (None, Some(w)) => w,
-            (None, None) => unreachable!("checked above"),
+            (Some(c), _) => ranged(c, "weight_n", MAX_ABS_FORCE_N, true, "N")?,
+            (_, Some(w)) => w,
+            (None, None) => {
+                return Err(IdentifyError::MissingColumn("weight_n".into()));
+            }
         };
-        if weight_n <= 0.0 {
+        if !(weight_n > 0.0 && weight_n <= MAX_ABS_FORCE_N) {
             return Err(IdentifyError::Line {
                 line,
-                message: format!("weight_n = {weight_n} must be > 0 N"),
+                message: format!(
+                    "weight_n: value {weight_n} is out of range; allowed range (0, {MAX_ABS_FORCE_N}] N"
+                ),
             });
         }
         let deflection_rad = match c_defl {
@@ -220,7 +284,10 @@ pub fn parse_csv(
         if deflection_rad.abs() >= 1.0 {
             return Err(IdentifyError::Line {
                 line,
-                message: format!("deflection_rad = {deflection_rad} must be in (-1, 1) rad"),
+                message: format!(
+                    "column `deflection_rad`: value {deflection_rad} is out of range; \
+                     allowed range (-1, 1) rad"
+                ),
             });
         }
         let wrap_angle_rad = match c_wrap {
@@ -230,7 +297,11 @@ pub fn parse_csv(
         if !(0.0..=2.0 * std::f64::consts::TAU).contains(&wrap_angle_rad) {
             return Err(IdentifyError::Line {
                 line,
-                message: format!("wrap_angle_rad = {wrap_angle_rad} must be in [0, 4π] rad"),
+                message: format!(
+                    "column `wrap_angle_rad`: value {wrap_angle_rad} is out of range; \
+                     allowed range [0, {:.6}] rad (4π)",
+                    2.0 * std::f64::consts::TAU
+                ),
             });
         }
         out.push(Reading {
@@ -326,9 +397,31 @@ pub fn identify(
         });
     }
     let n = readings.len();
-    let h_ref = opts
-        .reference_height_m
-        .unwrap_or_else(|| readings.iter().map(|r| r.height_m).sum::<f64>() / n as f64);
+    let h_ref = match opts.reference_height_m {
+        Some(h) => check_reference_height(h)?,
+        None => readings.iter().map(|r| r.height_m).sum::<f64>() / n as f64,
+    };
+    // Readings built in code (not parsed) are held to the parser's ranges too.
+    if let Some(r) = readings.iter().find(|r| {
+        !(r.height_m.is_finite()
+            && r.height_m.abs() <= MAX_ABS_HEIGHT_M
+            && r.reading_n.is_finite()
+            && r.reading_n.abs() <= MAX_ABS_FORCE_N
+            && r.weight_n > 0.0
+            && r.weight_n <= MAX_ABS_FORCE_N
+            && r.deflection_rad.abs() < 1.0
+            && (0.0..=2.0 * std::f64::consts::TAU).contains(&r.wrap_angle_rad))
+    }) {
+        return Err(IdentifyError::Line {
+            line: r.line,
+            message: format!(
+                "reading out of range: height {} m (allowed [-{MAX_ABS_HEIGHT_M}, {MAX_ABS_HEIGHT_M}]), \
+                 reading {} N and weight {} N (allowed ±{MAX_ABS_FORCE_N}, weight > 0), \
+                 deflection {} rad (allowed (-1, 1)), wrap {} rad (allowed [0, 4π])",
+                r.height_m, r.reading_n, r.weight_n, r.deflection_rad, r.wrap_angle_rad
+            ),
+        });
+    }
     let dx: Vec<f64> = readings.iter().map(|r| h_ref - r.height_m).collect();
     let s: Vec<f64> = readings.iter().map(|r| r.direction.sign()).collect();
     let phi: Vec<f64> = readings.iter().map(|r| r.wrap_angle_rad).collect();
@@ -355,7 +448,18 @@ pub fn identify(
                 0.0
             }
         });
-        let svd = scaled.clone().svd(false, true);
+        // An iteration limit, so that no input makes the check loop: a
+        // decomposition that does not converge is reported as such.
+        let Some(svd) = scaled
+            .clone()
+            .try_svd(false, true, f64::EPSILON, MAX_SVD_ITERATIONS)
+        else {
+            return Err(IdentifyError::NotConverged(format!(
+                "the singular value decomposition of the {n}×{} Jacobian (identifiability \
+                 check) did not converge in {MAX_SVD_ITERATIONS} iterations",
+                cols.len()
+            )));
+        };
         let smax = svd.singular_values.max();
         let weak = svd
             .singular_values
@@ -463,6 +567,10 @@ fn gauss_newton(
     let n = y.len();
     let mean_y = y.iter().sum::<f64>() / n as f64;
     let mut theta = [mean_y.max(1e-3), 0.0, 0.0, 0.0];
+    // The objective is the mean square, not the sum: its scale does not grow
+    // with the number of readings (with the sum, 20,000 readings made
+    // clarabel stop with InsufficientProgress on a good fit).
+    let weight = 1.0 / n as f64;
     let mut status = QpStatus::Solved;
     let mut it = 0;
     while it < 50 {
@@ -471,7 +579,7 @@ fn gauss_newton(
         for i in 0..n {
             let (t, row) = model(&theta, dx[i], s[i], phi[i]);
             let j: Vec<f64> = (0..4).map(|k| if free[k] { row[k] } else { 0.0 }).collect();
-            qp.add_square(1.0, &j, t - y[i]);
+            qp.add_square(weight, &j, t - y[i]);
         }
         // Bounds on θ + δ, as rows on δ.
         let e = |k: usize, v: f64| {

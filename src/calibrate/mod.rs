@@ -106,6 +106,206 @@ impl Default for CalibrationParams {
     }
 }
 
+/// Most entries of `calibration.allowed_coil_counts`.
+pub const MAX_COIL_CHOICES: usize = 32;
+/// Most coils in a pack.
+pub const MAX_COILS: u32 = 1000;
+/// Most removable parts: the planner tries every subset of them (2^n).
+pub const MAX_REMOVABLE_PARTS: usize = 10;
+/// Most ballast mounts (each is a variable of every plan's QP).
+pub const MAX_BALLAST_MOUNTS: usize = 64;
+/// Largest mass accepted for a ballast mount, the simulation's added mass
+/// and the parasitic mass, kg.
+pub const MAX_CALIBRATION_MASS_KG: f64 = 1000.0;
+/// Largest force accepted for the measured offload and the net-load
+/// tolerance, N.
+pub const MAX_CALIBRATION_FORCE_N: f64 = 1e5;
+/// Largest |coordinate| of a point or rectangle in the base frame, m.
+pub const MAX_BASE_COORDINATE_M: f64 = 10.0;
+/// Largest objective weight accepted.
+pub const MAX_WEIGHT: f64 = 1e9;
+
+impl CalibrationParams {
+    /// Range checks of `[calibration]`, at load (so that `check` and
+    /// `calibrate` agree, and nothing reaches the planner unchecked).
+    pub(crate) fn check(&self, c: &mut crate::scenario::validate::Checker) {
+        use crate::scenario::EARTH_GRAVITY_MPS2;
+        use crate::scenario::validate::Bound;
+        let f = |name: &str| format!("calibration.{name}");
+        if let Some(g) = self.target_gravity_mps2 {
+            c.interval(
+                &f("target_gravity_mps2"),
+                g,
+                (0.0, Bound::Closed),
+                (EARTH_GRAVITY_MPS2, Bound::Open),
+                "m/s²",
+            );
+        }
+        if let Some(v) = self.measured_offload_n {
+            c.open_closed(
+                &f("measured_offload_n"),
+                v,
+                0.0,
+                MAX_CALIBRATION_FORCE_N,
+                "N",
+            );
+        }
+        c.max_len(
+            &f("allowed_coil_counts"),
+            self.allowed_coil_counts.len(),
+            MAX_COIL_CHOICES,
+        );
+        for (i, &n) in self.allowed_coil_counts.iter().enumerate() {
+            c.closed_int(
+                &f(&format!("allowed_coil_counts[{i}]")),
+                u64::from(n),
+                1,
+                u64::from(MAX_COILS),
+                "coils",
+            );
+        }
+        if let Some(links) = &self.removable_links {
+            c.max_len(&f("removable_links"), links.len(), MAX_REMOVABLE_PARTS);
+            for (i, name) in links.iter().enumerate() {
+                c.non_blank(&f(&format!("removable_links[{i}]")), name);
+            }
+        }
+        c.max_len(
+            &f("ballast_mounts"),
+            self.ballast_mounts.len(),
+            MAX_BALLAST_MOUNTS,
+        );
+        for (i, m) in self.ballast_mounts.iter().enumerate() {
+            let g = |name: &str| f(&format!("ballast_mounts[{i}].{name}"));
+            if m.name.trim().is_empty() {
+                c.push(
+                    g("name"),
+                    "must not be empty; expected a name for the plan's actions",
+                );
+            }
+            c.closed(
+                &g("max_mass_kg"),
+                m.max_mass_kg,
+                0.0,
+                MAX_CALIBRATION_MASS_KG,
+                "kg",
+            );
+            for (k, v) in m.position_in_base_m.iter().enumerate() {
+                c.closed(
+                    &g(&format!("position_in_base_m[{k}]")),
+                    *v,
+                    -MAX_BASE_COORDINATE_M,
+                    MAX_BASE_COORDINATE_M,
+                    "m",
+                );
+            }
+        }
+        c.closed(
+            &f("sim_added_mass_max_kg"),
+            self.sim_added_mass_max_kg,
+            0.0,
+            MAX_CALIBRATION_MASS_KG,
+            "kg",
+        );
+        if let Some(m) = self.parasitic_mass_kg {
+            c.closed(
+                &f("parasitic_mass_kg"),
+                m,
+                0.0,
+                MAX_CALIBRATION_MASS_KG,
+                "kg",
+            );
+        }
+        for (name, rect) in [
+            ("attachment_region", &self.attachment_region),
+            ("base_footprint", &self.base_footprint),
+        ] {
+            if let Some(r) = rect {
+                check_rect(c, &f(name), r);
+            }
+        }
+        c.closed(
+            &f("attachment_region_half_size_m"),
+            self.attachment_region_half_size_m,
+            0.0,
+            MAX_BASE_COORDINATE_M,
+            "m",
+        );
+        let w = &self.weights;
+        for (name, v) in [
+            ("net_load_per_n2", w.net_load_per_n2),
+            ("com_offset_per_m2", w.com_offset_per_m2),
+            ("inertial_mass_per_kg2", w.inertial_mass_per_kg2),
+        ] {
+            let unit = match name {
+                "net_load_per_n2" => "1/N²",
+                "com_offset_per_m2" => "1/m²",
+                _ => "1/kg²",
+            };
+            c.closed(&f(&format!("weights.{name}")), v, 0.0, MAX_WEIGHT, unit);
+        }
+        if let Some(t) = self.net_load_tolerance_n {
+            c.closed(
+                &f("net_load_tolerance_n"),
+                t,
+                0.0,
+                MAX_CALIBRATION_FORCE_N,
+                "N",
+            );
+        }
+        if let Some(t) = self.com_offset_tolerance_m {
+            c.closed(
+                &f("com_offset_tolerance_m"),
+                t,
+                0.0,
+                MAX_BASE_COORDINATE_M,
+                "m",
+            );
+        }
+    }
+}
+
+/// A rectangle's corners within ±[`MAX_BASE_COORDINATE_M`], min ≤ max.
+fn check_rect(c: &mut crate::scenario::validate::Checker, field: &str, r: &BaseRect) {
+    for (name, v) in [
+        ("x_min_m", r.x_min_m),
+        ("x_max_m", r.x_max_m),
+        ("y_min_m", r.y_min_m),
+        ("y_max_m", r.y_max_m),
+    ] {
+        c.closed(
+            &format!("{field}.{name}"),
+            v,
+            -MAX_BASE_COORDINATE_M,
+            MAX_BASE_COORDINATE_M,
+            "m",
+        );
+    }
+    for (lo_name, lo, hi_name, hi) in [
+        ("x_min_m", r.x_min_m, "x_max_m", r.x_max_m),
+        ("y_min_m", r.y_min_m, "y_max_m", r.y_max_m),
+    ] {
+        if lo.is_finite() && hi.is_finite() && lo > hi {
+            c.push(
+                format!("{field}.{hi_name}"),
+                format!(
+                    "value {hi} is out of range; allowed range [{lo}, {MAX_BASE_COORDINATE_M}] m \
+                     (at least {lo_name})"
+                ),
+            );
+        }
+    }
+}
+
+/// Whether a rectangle is usable: finite corners, min ≤ max.
+fn rect_ok(r: &BaseRect) -> bool {
+    [r.x_min_m, r.x_max_m, r.y_min_m, r.y_max_m]
+        .iter()
+        .all(|v| v.is_finite())
+        && r.x_min_m <= r.x_max_m
+        && r.y_min_m <= r.y_max_m
+}
+
 /// The robot's mass budget from its model at the default pose: total mass,
 /// CoM, and each removable link's subtree as a [`RemovablePart`].
 pub fn mass_budget(
@@ -214,6 +414,24 @@ pub fn problem_from_parts(
             ));
         }
     };
+    // Checked before the footprint is used to clamp: a rectangle with
+    // min > max or a NaN corner would panic in `f64::clamp`.
+    if !rect_ok(&footprint) {
+        return Err(PlanError::Item(format!(
+            "calibration.base_footprint x [{}, {}] m, y [{}, {}] m is not a rectangle: \
+             each corner must be finite and each min at most its max",
+            footprint.x_min_m, footprint.x_max_m, footprint.y_min_m, footprint.y_max_m
+        )));
+    }
+    if let Some(region) = &params.attachment_region
+        && !rect_ok(region)
+    {
+        return Err(PlanError::Item(format!(
+            "calibration.attachment_region x [{}, {}] m, y [{}, {}] m is not a rectangle: \
+             each corner must be finite and each min at most its max",
+            region.x_min_m, region.x_max_m, region.y_min_m, region.y_max_m
+        )));
+    }
     let attach = model.frame("rope_attachment").filter(|f| f.link == 0);
     let (ax, ay, az) = attach.map_or((0.0, 0.0, 0.0), |f| {
         let t = f.link_from_frame.translation.vector;

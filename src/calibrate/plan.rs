@@ -512,10 +512,25 @@ pub struct CalibrationReport {
 pub fn plan(problem: &CalibrationProblem) -> Result<CalibrationReport, PlanError> {
     problem.validate()?;
     let parts = &problem.budget.removable_parts;
-    if parts.len() > 16 {
+    if parts.len() > super::MAX_REMOVABLE_PARTS {
         return Err(PlanError::Item(format!(
-            "{} removable parts: at most 16 can be enumerated",
-            parts.len()
+            "{} removable parts: at most {} can be enumerated (every subset is tried)",
+            parts.len(),
+            super::MAX_REMOVABLE_PARTS
+        )));
+    }
+    if problem.spring.allowed_coil_counts.len() > super::MAX_COIL_CHOICES {
+        return Err(PlanError::Item(format!(
+            "{} allowed coil counts: at most {} can be enumerated",
+            problem.spring.allowed_coil_counts.len(),
+            super::MAX_COIL_CHOICES
+        )));
+    }
+    if problem.budget.ballast_mounts.len() > super::MAX_BALLAST_MOUNTS {
+        return Err(PlanError::Item(format!(
+            "{} ballast mounts: at most {} are allowed",
+            problem.budget.ballast_mounts.len(),
+            super::MAX_BALLAST_MOUNTS
         )));
     }
     let coil_counts: Vec<u32> = if problem.spring.allowed_coil_counts.is_empty() {

@@ -28,14 +28,25 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
     ),
 ];
 
-/// The built-in name `spec` stands for: the name itself, or a
-/// `scenarios/NAME.toml`-style path to one.
+/// The built-in name `spec` stands for: only the bare name itself. A path
+/// (`scenarios/NAME.toml`, `NAME.toml`) is a file, never a built-in, so a
+/// missing file is an error rather than a silent fallback.
 pub fn find(spec: &str) -> Option<&'static str> {
-    let stem = std::path::Path::new(spec).file_stem()?.to_str()?;
     BUILTIN_SCENARIOS
         .iter()
         .map(|(name, _)| *name)
-        .find(|name| *name == spec || *name == stem)
+        .find(|name| *name == spec)
+}
+
+/// The built-in scenario whose name is the file stem of `path`, for the
+/// hint of a missing file (`scenarios/NAME.toml` when the bare `NAME` was
+/// meant).
+pub fn named_like(path: &std::path::Path) -> Option<&'static str> {
+    let stem = path.file_stem()?.to_str()?;
+    BUILTIN_SCENARIOS
+        .iter()
+        .map(|(name, _)| *name)
+        .find(|name| *name == stem)
 }
 
 /// The text of a built-in scenario.

@@ -88,6 +88,16 @@ pub struct CommandEntry {
 }
 
 impl CommandEntry {
+    /// Whether the entry names every field (as every entry does once the
+    /// schedule is resolved).
+    fn is_complete(&self) -> bool {
+        self.vx_mps.is_some()
+            && self.vy_mps.is_some()
+            && self.yaw_rate_radps.is_some()
+            && self.base_height_m.is_some()
+            && self.pitch_rad.is_some()
+    }
+
     /// This entry's values on top of `previous`.
     fn over(&self, previous: BaseCommand) -> BaseCommand {
         BaseCommand {
@@ -121,14 +131,24 @@ impl CommandParams {
     /// The command in force at time `t_s`: the last entry with
     /// `entry.t_s <= t_s` (the first entry before the schedule starts).
     pub fn at(&self, t_s: f64) -> BaseCommand {
-        let mut command = BaseCommand::default();
-        for (i, entry) in self.schedule.iter().enumerate() {
-            if i > 0 && entry.t_s > t_s {
+        // Binary search (times increase strictly once validated), then fold
+        // from the last entry that names every field: a long schedule costs
+        // O(log n) per control step, not O(n).
+        let end = self
+            .schedule
+            .partition_point(|e| e.t_s <= t_s)
+            .max(1)
+            .min(self.schedule.len());
+        let mut start = end;
+        while start > 0 {
+            start -= 1;
+            if self.schedule[start].is_complete() {
                 break;
             }
-            command = entry.over(command);
         }
-        command
+        self.schedule[start..end]
+            .iter()
+            .fold(BaseCommand::default(), |command, entry| entry.over(command))
     }
 
     /// Times at which the command changes, s, in order.

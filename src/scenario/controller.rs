@@ -163,6 +163,7 @@ impl ControllerParams {
             1e3,
             "N·m·s/rad",
         );
+        check_policy(c, &self.policy);
         let path = &self.policy.path;
         if self.kind == ControllerKind::Policy {
             if path.as_os_str().is_empty() {
@@ -174,6 +175,132 @@ impl ControllerParams {
                 c.push(
                     "controller.policy.path",
                     format!("no policy file at {}", path.display()),
+                );
+            }
+        }
+    }
+}
+
+/// Most observation terms of a policy.
+pub const MAX_OBSERVATION_TERMS: usize = 64;
+/// Most policy joints (names or per-joint values).
+pub const MAX_POLICY_JOINTS: usize = 256;
+/// Largest |action scale|, |offset| or |default position| per joint, rad
+/// (or m for a prismatic joint).
+pub const MAX_POLICY_JOINT_VALUE: f64 = 100.0;
+/// Largest |observation scale| or |clip bound|.
+pub const MAX_OBSERVATION_VALUE: f64 = 1e6;
+
+/// Range checks of `[controller.policy]`, the same ranges that
+/// `robot::control::policy::PolicyController::new` and the observation
+/// builder enforce, stated here so that `check` and `run` agree.
+fn check_policy(c: &mut Checker, p: &PolicyParams) {
+    use robot::control::joint_map::PerJoint;
+    use robot::control::observation::{MAX_HISTORY_LENGTH, ObsTerm, Scale};
+    let f = |name: &str| format!("controller.policy.{name}");
+    c.closed_int(
+        &f("decimation"),
+        u64::from(p.decimation),
+        1,
+        1000,
+        "physics steps",
+    );
+    c.open_closed(&f("sim_dt_s"), p.sim_dt_s, 0.0, 0.1, "s");
+    if let Some(clip) = p.action_clip {
+        c.open_closed(&f("action_clip"), clip, 0.0, MAX_OBSERVATION_VALUE, "");
+    }
+    c.max_len(
+        &f("policy_joint_names"),
+        p.policy_joint_names.len(),
+        MAX_POLICY_JOINTS,
+    );
+    let mut seen = std::collections::HashSet::new();
+    for (i, name) in p.policy_joint_names.iter().enumerate() {
+        let field = f(&format!("policy_joint_names[{i}]"));
+        c.non_blank_named(&field, name, "a joint name");
+        if !seen.insert(name.as_str()) {
+            c.push(field, format!("joint `{name}` is listed twice"));
+        }
+    }
+    let per_joint =
+        |c: &mut Checker, name: &str, v: &PerJoint, lo: f64, hi: f64, unit: &str| match v {
+            PerJoint::Scalar(x) => c.closed(&f(name), *x, lo, hi, unit),
+            PerJoint::List(xs) => {
+                c.max_len(&f(name), xs.len(), MAX_POLICY_JOINTS);
+                for (i, x) in xs.iter().enumerate().take(MAX_POLICY_JOINTS) {
+                    c.closed(&f(&format!("{name}[{i}]")), *x, lo, hi, unit);
+                }
+            }
+            PerJoint::ByName(map) => {
+                c.max_len(&f(name), map.len(), MAX_POLICY_JOINTS);
+                for (joint, x) in map.iter().take(MAX_POLICY_JOINTS) {
+                    c.closed(&f(&format!("{name}.{joint}")), *x, lo, hi, unit);
+                }
+            }
+        };
+    let m = MAX_POLICY_JOINT_VALUE;
+    per_joint(c, "action_scale", &p.action_scale, -m, m, "rad");
+    if let Some(o) = &p.action_offset_rad {
+        per_joint(c, "action_offset_rad", o, -m, m, "rad");
+    }
+    if let Some(d) = &p.default_joint_pos_rad {
+        per_joint(c, "default_joint_pos_rad", d, -m, m, "rad");
+    }
+    per_joint(
+        c,
+        "stiffness_nm_per_rad",
+        &p.stiffness_nm_per_rad,
+        0.0,
+        1e4,
+        "N·m/rad",
+    );
+    per_joint(
+        c,
+        "damping_nms_per_rad",
+        &p.damping_nms_per_rad,
+        0.0,
+        1e3,
+        "N·m·s/rad",
+    );
+    c.max_len(
+        &f("observation_terms"),
+        p.observation_terms.len(),
+        MAX_OBSERVATION_TERMS,
+    );
+    for (i, t) in p
+        .observation_terms
+        .iter()
+        .enumerate()
+        .take(MAX_OBSERVATION_TERMS)
+    {
+        let g = |name: &str| f(&format!("observation_terms[{i}].{name}"));
+        let lo = u64::from(t.term == ObsTerm::ImuAngVelHistory);
+        c.closed_int(
+            &g("history_length"),
+            t.history_length as u64,
+            lo,
+            MAX_HISTORY_LENGTH as u64,
+            "steps",
+        );
+        let v = MAX_OBSERVATION_VALUE;
+        match &t.scale {
+            Scale::Scalar(x) => c.closed(&g("scale"), *x, -v, v, ""),
+            Scale::PerElement(xs) => {
+                c.max_len(&g("scale"), xs.len(), MAX_POLICY_JOINTS);
+                for (k, x) in xs.iter().enumerate().take(MAX_POLICY_JOINTS) {
+                    c.closed(&g(&format!("scale[{k}]")), *x, -v, v, "");
+                }
+            }
+        }
+        if let Some([lo, hi]) = t.clip {
+            c.closed(&g("clip[0]"), lo, -v, v, "");
+            c.closed(&g("clip[1]"), hi, -v, v, "");
+            if lo.is_finite() && hi.is_finite() && lo > hi {
+                c.push(
+                    g("clip[1]"),
+                    format!(
+                        "value {hi} is out of range; allowed range [{lo}, {v}] (at least clip[0])"
+                    ),
                 );
             }
         }

@@ -17,6 +17,13 @@ pub const MOON_GRAVITY_MPS2: f64 = 1.62;
 /// super-Earth level (19.62 m/s²) with margin.
 pub const MAX_IDEAL_GRAVITY_MPS2: f64 = 30.0;
 
+/// Lowest gravity accepted (ideal gravity, rig target), m/s²: the
+/// controllers scale their gaits and capture points with gravity and need it
+/// positive (the runner refuses 0), and the walk controller's gait
+/// adaptation is floored here; below it, a subnormal gravity such as 5e-324
+/// made the walk output NaN.
+pub const MIN_GRAVITY_MPS2: f64 = 1e-3;
+
 /// The environment of a run, as validated.
 ///
 /// In a file:
@@ -33,7 +40,7 @@ pub enum Environment {
     /// Uniform gravity on every link and no rig.
     Ideal {
         /// Gravity along −z on every link, m/s². Default 9.81
-        /// ([`EARTH_GRAVITY_MPS2`]); allowed range [0, 30].
+        /// ([`EARTH_GRAVITY_MPS2`]); allowed range [0.001, 30].
         gravity_mps2: f64,
     },
     /// Earth gravity ([`EARTH_GRAVITY_MPS2`]) on every link, plus the
@@ -41,7 +48,7 @@ pub enum Environment {
     /// `target_gravity_mps2`.
     Rig {
         /// The gravity the rig is meant to simulate, m/s². Required; allowed
-        /// range (0, 9.81). Used to judge the rig (effective against target
+        /// range [0.001, 9.81). Used to judge the rig (effective against target
         /// gravity) and by gravity-scaled controllers; the physics itself
         /// only sees Earth gravity and the rope.
         target_gravity_mps2: f64,
@@ -87,7 +94,7 @@ impl Environment {
             Environment::Ideal { gravity_mps2 } => c.closed(
                 "environment.gravity_mps2",
                 gravity_mps2,
-                0.0,
+                MIN_GRAVITY_MPS2,
                 MAX_IDEAL_GRAVITY_MPS2,
                 "m/s²",
             ),
@@ -96,7 +103,7 @@ impl Environment {
             } => c.interval(
                 "environment.target_gravity_mps2",
                 target_gravity_mps2,
-                (0.0, Bound::Open),
+                (MIN_GRAVITY_MPS2, Bound::Closed),
                 (EARTH_GRAVITY_MPS2, Bound::Open),
                 "m/s² (the rig can only take gravity away from Earth's 9.81)",
             ),
@@ -155,7 +162,7 @@ impl TryFrom<EnvironmentFile> for Environment {
                     return Err(format!(
                         "mode \"rig\" always has Earth gravity, 9.81 m/s², on every link, \
                          so `gravity_mps2` = {gravity} contradicts it; set \
-                         `target_gravity_mps2`, allowed range (0, 9.81) m/s²"
+                         `target_gravity_mps2`, allowed range [0.001, 9.81) m/s²"
                     ));
                 }
                 match file.target_gravity_mps2 {
@@ -163,7 +170,7 @@ impl TryFrom<EnvironmentFile> for Environment {
                         target_gravity_mps2,
                     }),
                     None => Err("mode \"rig\" needs `target_gravity_mps2`, \
-                                 allowed range (0, 9.81) m/s²"
+                                 allowed range [0.001, 9.81) m/s²"
                         .to_owned()),
                 }
             }

@@ -91,15 +91,17 @@ impl fmt::Display for FieldErrors {
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The scenario file could not be read.
-    #[error("cannot read scenario file {}: {source}", path.display())]
+    #[error("cannot read scenario file {}: {source}{hint}", path.display())]
     Io {
         /// The file that was asked for.
         path: PathBuf,
         /// The operating system's reason.
         source: std::io::Error,
+        /// What was perhaps meant (a built-in scenario's bare name), or empty.
+        hint: String,
     },
     /// The file is not valid TOML.
-    #[error("{origin}, line {line}, column {column}: invalid TOML: {message}")]
+    #[error("{origin}, line {line}, column {column}: invalid TOML{key}: {message}")]
     Syntax {
         /// The file name, or the built-in scenario's name.
         origin: String,
@@ -107,6 +109,9 @@ pub enum ScenarioError {
         line: usize,
         /// 1-based column (in characters) of the syntax error.
         column: usize,
+        /// ` at key `sim.seed`` (or the table header) written on that line,
+        /// or empty.
+        key: String,
         /// The parser's description of the problem.
         message: String,
     },

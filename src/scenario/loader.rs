@@ -114,9 +114,21 @@ impl Override {
             .ok_or_else(|| bad("expected `PATH=VALUE`, e.g. `--set sim.dt_s=0.001`".to_owned()))?;
         let path = FieldPath::parse(path).map_err(bad)?;
         let value_text = value.trim();
-        let value = value_text
-            .parse::<Value>()
-            .unwrap_or_else(|_| Value::from(value_text));
+        let digits = value_text.strip_prefix(['-', '+']).unwrap_or(value_text);
+        let looks_integer = !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit());
+        let value = match value_text.parse::<Value>() {
+            Ok(value) => value,
+            // A whole number that TOML cannot hold is an error, not a string.
+            Err(_) if looks_integer => {
+                return Err(bad(format!(
+                    "value {value_text} is out of range; allowed range [{}, {}] \
+                     (TOML integers are 64-bit signed)",
+                    i64::MIN,
+                    i64::MAX
+                )));
+            }
+            Err(_) => Value::from(value_text),
+        };
         Ok(Override {
             arg: arg.to_owned(),
             path,
@@ -274,6 +286,9 @@ pub struct Source<'a> {
     /// File name or built-in name, for messages.
     pub origin: &'a str,
     spanned: Document<String>,
+    /// Byte offset of the start of every line of the file, for finding a
+    /// span's line in O(log n) (a file with many errors stays linear).
+    line_starts: Vec<usize>,
     /// The overrides, in order.
     pub overrides: Vec<Override>,
     /// The file with the overrides applied, ready to deserialize.
@@ -288,11 +303,20 @@ impl<'a> Source<'a> {
                 .span()
                 .map(|span| line_column(text, span.start))
                 .unwrap_or((1, 1));
+            let mut message = e.message().trim().to_owned();
+            if message.contains("overflow") {
+                message.push_str(&format!(
+                    " (TOML integers are 64-bit signed: [{}, {}])",
+                    i64::MIN,
+                    i64::MAX
+                ));
+            }
             ScenarioError::Syntax {
                 origin: origin.to_owned(),
                 line,
                 column,
-                message: e.message().trim().to_owned(),
+                key: syntax_context(text, line),
+                message,
             }
         })?;
         let overrides = overrides
@@ -303,9 +327,11 @@ impl<'a> Source<'a> {
         for o in &overrides {
             o.apply(&mut merged)?;
         }
+        let line_starts = line_starts(text);
         Ok(Source {
             origin,
             spanned,
+            line_starts,
             overrides,
             merged,
         })
@@ -335,7 +361,7 @@ impl<'a> Source<'a> {
         }
         Location::File {
             origin: self.origin.to_owned(),
-            line: span.map(|s| line_column(self.spanned.raw(), s.start).0),
+            line: span.map(|s| line_of(&self.line_starts, s.start)),
         }
     }
 
@@ -422,6 +448,57 @@ impl<'a> Source<'a> {
                 .collect(),
         ))
     }
+}
+
+/// The key (dotted, with its table) written on 1-based `line` of `text`,
+/// for a syntax error's message: ` at key `sim.seed``, or ` in table header
+/// `[sim`` for a header line, or empty when the line holds neither.
+pub fn syntax_context(text: &str, line: usize) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let Some(here) = line.checked_sub(1).and_then(|i| lines.get(i)) else {
+        return String::new();
+    };
+    let here = here.trim();
+    let shorten = |s: &str| -> String {
+        let s = s.trim();
+        if s.chars().count() > 60 {
+            format!("{}…", s.chars().take(60).collect::<String>())
+        } else {
+            s.to_owned()
+        }
+    };
+    if here.starts_with('[') {
+        return format!(" in table header `{}`", shorten(here));
+    }
+    let Some((key, _)) = here.split_once('=') else {
+        return String::new();
+    };
+    let key = shorten(key);
+    if key.is_empty() {
+        return String::new();
+    }
+    let table = lines[..line - 1]
+        .iter()
+        .rev()
+        .map(|l| l.trim())
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_owned());
+    match table {
+        Some(t) if !t.is_empty() => format!(" at key `{}.{key}`", shorten(&t)),
+        _ => format!(" at key `{key}`"),
+    }
+}
+
+/// Byte offsets at which the lines of `text` start (the first is 0).
+fn line_starts(text: &str) -> Vec<usize> {
+    std::iter::once(0)
+        .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+        .collect()
+}
+
+/// 1-based line of byte `offset`, given the [`line_starts`] of the text.
+fn line_of(line_starts: &[usize], offset: usize) -> usize {
+    line_starts.partition_point(|&start| start <= offset).max(1)
 }
 
 /// 1-based line and column (in characters) of byte `offset` in `text`.
@@ -538,6 +615,10 @@ mod tests {
         assert_eq!(line_column(text, 0), (1, 1));
         assert_eq!(line_column(text, 6), (2, 1));
         assert_eq!(line_column(text, 9), (2, 4));
+        let starts = line_starts(text);
+        for offset in 0..text.len() {
+            assert_eq!(line_of(&starts, offset), line_column(text, offset).0);
+        }
     }
 
     #[test]

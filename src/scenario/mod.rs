@@ -78,9 +78,19 @@ impl Scenario {
     /// overrides (`"sim.dt_s=0.001"`) applied on top. Relative paths inside
     /// the file are relative to the file's folder.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            path: path.to_owned(),
-            source,
+        let text = std::fs::read_to_string(path).map_err(|source| {
+            let hint = match builtin::named_like(path) {
+                Some(name) if source.kind() == std::io::ErrorKind::NotFound => format!(
+                    " (the built-in scenario `{name}` is reached by its bare name, \
+                     without folder or `.toml`)"
+                ),
+                _ => String::new(),
+            };
+            ScenarioError::Io {
+                path: path.to_owned(),
+                source,
+                hint,
+            }
         })?;
         let origin = path.display().to_string();
         let name = path
@@ -123,8 +133,10 @@ impl Scenario {
     }
 
     /// What a command line's optional `FILE` means: no file gives
-    /// [`DEFAULT_SCENARIO`]; an existing file is loaded; a name that is not a
-    /// file but is a built-in scenario's gives that one.
+    /// [`DEFAULT_SCENARIO`]; an existing file is loaded; a bare built-in
+    /// name (`magnecko-moon-rig-walk`) that is not a file gives that
+    /// built-in scenario. Anything else must be a file: a missing one is an
+    /// error, never a built-in copy.
     pub fn open(file: Option<&Path>, overrides: &[String]) -> Result<Scenario, ScenarioError> {
         match file {
             None => Self::builtin_with_overrides(DEFAULT_SCENARIO, overrides),
@@ -134,6 +146,41 @@ impl Scenario {
                 None => Self::load(path, overrides),
             },
         }
+    }
+
+    /// Read the base of many scenarios once (a sweep's runs): a bare
+    /// built-in name, or a file. Each run is then
+    /// [`ScenarioSource::scenario`] with its own overrides.
+    pub fn source(spec: &Path) -> Result<ScenarioSource, ScenarioError> {
+        if !spec.exists()
+            && let Some(name) = spec.to_str().and_then(builtin::find)
+        {
+            return Ok(ScenarioSource {
+                text: builtin::text(name)?.to_owned(),
+                origin: format!("built-in scenario `{name}` (scenarios/{name}.toml)"),
+                name: name.to_owned(),
+                base_dir: PathBuf::new(),
+            });
+        }
+        let text = std::fs::read_to_string(spec).map_err(|source| ScenarioError::Io {
+            path: spec.to_owned(),
+            source,
+            hint: String::new(),
+        })?;
+        Ok(ScenarioSource {
+            text,
+            origin: spec.display().to_string(),
+            name: spec
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            base_dir: spec.parent().unwrap_or(Path::new("")).to_owned(),
+        })
+    }
+
+    /// Whether `spec` is the bare name of a built-in scenario.
+    pub fn is_builtin_name(spec: &str) -> bool {
+        builtin::find(spec).is_some()
     }
 
     fn parse(
@@ -213,10 +260,78 @@ impl Scenario {
         self.command.check(&mut c);
         self.sim.check(&mut c, self.environment.has_rig());
         self.output.check(&mut c);
+        self.calibration.check(&mut c);
+        // What needs the robot model (links that exist, a URDF that loads):
+        // checked here too, so that `check` refuses what `run` would.
+        if c.violations.is_empty() {
+            self.check_model(&mut c);
+        }
         if c.violations.is_empty() {
             Ok(())
         } else {
             Err(c.violations)
+        }
+    }
+
+    /// Build the robot model as the run will (URDF loaded, links removed,
+    /// ballast added) and check the names that refer to it.
+    fn check_model(&self, c: &mut Checker) {
+        let model = match crate::sim::build::robot_model(self) {
+            Ok((model, _)) => model,
+            Err(crate::sim::SimError::Build { field, message }) => {
+                c.push(field, message);
+                return;
+            }
+            Err(other) => {
+                c.push("robot", other.to_string());
+                return;
+            }
+        };
+        let links: Vec<&str> = model.links.iter().map(|l| l.name.as_str()).collect();
+        if let Some(names) = &self.calibration.removable_links {
+            for (i, name) in names.iter().enumerate() {
+                let merged_away = model.frame(name).is_some();
+                if model.link_index(name).is_none() && !merged_away {
+                    let hint = loader::did_you_mean(name, links.iter().copied())
+                        .map(|s| format!(" (did you mean `{s}`?)"))
+                        .unwrap_or_default();
+                    c.push(
+                        format!("calibration.removable_links[{i}]"),
+                        format!(
+                            "no link `{name}` in robot `{}`{hint}; links: {}",
+                            model.name,
+                            preview_names(&links)
+                        ),
+                    );
+                } else if model.link_index(name) == Some(0) {
+                    c.push(
+                        format!("calibration.removable_links[{i}]"),
+                        format!("`{name}` is the base and cannot be removed"),
+                    );
+                }
+            }
+        }
+        if self.controller.kind == ControllerKind::Policy
+            && !self.controller.policy.policy_joint_names.is_empty()
+        {
+            let joints: std::collections::HashSet<&str> =
+                model.actuated_joints().map(|j| j.name.as_str()).collect();
+            let names: Vec<&str> = model.actuated_joints().map(|j| j.name.as_str()).collect();
+            for (i, name) in self.controller.policy.policy_joint_names.iter().enumerate() {
+                if !joints.contains(name.as_str()) {
+                    let hint = loader::did_you_mean(name, names.iter().copied())
+                        .map(|s| format!(" (did you mean `{s}`?)"))
+                        .unwrap_or_default();
+                    c.push(
+                        format!("controller.policy.policy_joint_names[{i}]"),
+                        format!(
+                            "no actuated joint `{name}` in robot `{}`{hint}; joints: {}",
+                            model.name,
+                            preview_names(&names)
+                        ),
+                    );
+                }
+            }
         }
     }
 
@@ -236,6 +351,47 @@ impl Scenario {
         self.controller
             .steps_per_control(self.sim.dt_s)
             .unwrap_or(1)
+    }
+}
+
+/// At most 20 names, comma separated, for messages.
+fn preview_names(names: &[&str]) -> String {
+    let mut text = names
+        .iter()
+        .take(20)
+        .copied()
+        .collect::<Vec<_>>()
+        .join(", ");
+    if names.len() > 20 {
+        text.push_str(&format!(", … ({} in all)", names.len()));
+    }
+    text
+}
+
+/// The text of a scenario read once, to be loaded with many sets of
+/// overrides ([`Scenario::source`]).
+#[derive(Debug, Clone)]
+pub struct ScenarioSource {
+    /// The scenario text.
+    pub text: String,
+    /// File name or built-in name, for messages.
+    pub origin: String,
+    /// The default scenario name (the file stem).
+    name: String,
+    /// Folder that relative paths in the file are relative to.
+    base_dir: PathBuf,
+}
+
+impl ScenarioSource {
+    /// The scenario with `overrides` applied, validated.
+    pub fn scenario(&self, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+        Scenario::parse(
+            &self.text,
+            &self.origin,
+            &self.name,
+            &self.base_dir,
+            overrides,
+        )
     }
 }
 

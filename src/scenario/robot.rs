@@ -149,13 +149,17 @@ impl RobotParams {
         {
             c.push("robot.urdf", format!("no URDF file at {}", urdf.display()));
         }
+        // Sets, so that long lists are checked in linear time.
+        let mut seen = std::collections::HashSet::new();
+        let removed: std::collections::HashSet<&str> =
+            self.remove_links.iter().map(String::as_str).collect();
         for (i, link) in self.remove_links.iter().enumerate() {
             let field = format!("robot.remove_links[{i}]");
             c.non_blank(&field, link);
             if link == BASE_LINK {
                 c.push(&field, "the base link cannot be removed");
             }
-            if self.remove_links[..i].contains(link) {
+            if !seen.insert(link.as_str()) {
                 c.push(&field, format!("link `{link}` is listed twice"));
             }
             if *link == self.attachment_link {
@@ -168,7 +172,7 @@ impl RobotParams {
         for (i, ballast) in self.ballast.iter().enumerate() {
             let field = format!("robot.ballast[{i}]");
             c.non_blank(&format!("{field}.link"), &ballast.link);
-            if self.remove_links.contains(&ballast.link) {
+            if removed.contains(ballast.link.as_str()) {
                 c.push(
                     format!("{field}.link"),
                     format!("link `{}` is removed by `robot.remove_links`", ballast.link),

@@ -61,7 +61,7 @@ impl Checker {
             let range = format_range((lo, lo_bound), (hi, hi_bound), unit);
             self.push(
                 field,
-                format!("value {value} is out of range; allowed range {range}"),
+                format!("value {} is out of range; allowed range {range}", num(value)),
             );
         }
     }
@@ -81,11 +81,35 @@ impl Checker {
         }
     }
 
+    /// Check that a list has at most `max` entries.
+    pub fn max_len(&mut self, field: &str, len: usize, max: usize) {
+        if len > max {
+            self.push(field, format!("has {len} entries; allowed at most {max}"));
+        }
+    }
+
     /// Check that a name (a link name, say) is not empty or blank.
     pub fn non_blank(&mut self, field: &str, value: &str) {
+        self.non_blank_named(field, value, "a link name");
+    }
+
+    /// Check that a name is not empty or blank; `what` says what it names.
+    pub fn non_blank_named(&mut self, field: &str, value: &str, what: &str) {
         if value.trim().is_empty() {
-            self.push(field, "must not be empty; expected a link name");
+            self.push(field, format!("must not be empty; expected {what}"));
         }
+    }
+}
+
+/// A number as messages show it: plain (`0.002`, `600`) in the usual
+/// range, with an exponent (`5e-324`, `1e300`) outside it, so that a tiny or
+/// huge value does not print as hundreds of digits.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-6..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 
@@ -102,7 +126,7 @@ pub fn format_range(
     } else {
         format!(" {unit}")
     };
-    format!("{open}{lo}, {hi}{close}{unit}")
+    format!("{open}{}, {}{close}{unit}", num(lo), num(hi))
 }
 
 #[cfg(test)]
