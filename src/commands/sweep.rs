@@ -48,7 +48,7 @@ pub struct SweepArgs {
 pub fn run(args: &SweepArgs) -> ExitCode {
     match execute(args) {
         Ok(report) => {
-            eprintln!(
+            crate::errln!(
                 "{} of {} runs in this shard done now ({} skipped, {} failed) in {:.1} s; \
                  results: {}",
                 report.ran,
@@ -65,7 +65,7 @@ pub fn run(args: &SweepArgs) -> ExitCode {
             }
         }
         Err(error) => {
-            eprintln!("error: {error:#}");
+            crate::errln!("error: {}", crate::cli::error_text(&error));
             ExitCode::from(2)
         }
     }
@@ -93,6 +93,7 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<sweep::SweepReport> {
         resume: args.resume,
         retry_failed: args.retry_failed,
         progress: !args.quiet,
+        overrides: args.overrides.set.clone(),
     };
     let report = sweep::run_sweep(&study, runs, &out, &opts, simulate)?;
     if shard.is_whole() && !study.plots.is_empty() {
@@ -103,7 +104,7 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<sweep::SweepReport> {
             study.description.clone()
         };
         for file in sweep::plots::draw_all(&results, &study.plots, &out, &title)? {
-            eprintln!("plot: {}", file.display());
+            crate::errln!("plot: {}", file.display());
         }
     }
     Ok(report)

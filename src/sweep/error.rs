@@ -25,8 +25,10 @@ pub enum SweepError {
         message: String,
     },
     /// Some runs of the study are invalid scenarios; no run was started.
-    #[error("{} of {total} runs are invalid, so none was started:\n{}", .errors.len(), .errors.join("\n"))]
+    #[error("{invalid} of {total} runs are invalid, so none was started:\n{}", .errors.join("\n"))]
     InvalidRuns {
+        /// Number of invalid runs.
+        invalid: usize,
         /// Number of runs checked.
         total: usize,
         /// One message per invalid run, naming the run and its parameters.
@@ -47,6 +49,16 @@ pub enum SweepError {
         /// The results file.
         path: PathBuf,
         /// What is wrong.
+        message: String,
+    },
+    /// A sweep folder was made by another study, other overrides, another
+    /// shard, other axes or another version: its runs cannot be mixed with
+    /// these.
+    #[error("{path}: {message}")]
+    Mismatch {
+        /// The folder's `sweep.json` or `results.csv`.
+        path: PathBuf,
+        /// The difference, naming both sides.
         message: String,
     },
     /// A CSV record could not be written or read.

@@ -44,31 +44,33 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> {
     };
     for dir in dirs {
         let manifest = Manifest::read(dir)?;
-        let mismatch = |what: &str, a: String, b: String| SweepError::Results {
-            path: dir.join(super::runner::MANIFEST_FILE),
-            message: format!(
-                "{what} `{b}` differs from `{a}` in {}; only shards of one study can be merged",
-                first_dir.display()
-            ),
-        };
-        if manifest.study != first.study {
-            return Err(mismatch("study", first.study.clone(), manifest.study));
-        }
-        if manifest.run_count != first.run_count {
-            return Err(mismatch(
-                "run count",
-                first.run_count.to_string(),
-                manifest.run_count.to_string(),
-            ));
-        }
-        if manifest.header() != first.header() {
-            return Err(mismatch(
-                "columns",
-                first.header().columns().join(","),
-                manifest.header().columns().join(","),
-            ));
+        // Only shards of one study, made the same way (version, study and
+        // base files, overrides, axes), can be merged.
+        if let Some(difference) = first.difference(&manifest, false) {
+            return Err(SweepError::Mismatch {
+                path: dir.join(super::runner::MANIFEST_FILE),
+                message: format!(
+                    "differs from {} in {difference} ({} first); only shards of one study \
+                     made the same way can be merged",
+                    first_dir.display(),
+                    first_dir.display()
+                ),
+            });
         }
         let results = Results::read(&dir.join(RESULTS_FILE), manifest.params.len())?;
+        if let Some(row) = results
+            .rows
+            .iter()
+            .find(|r| !manifest.shard.contains(r.run_id))
+        {
+            return Err(SweepError::Mismatch {
+                path: dir.join(RESULTS_FILE),
+                message: format!(
+                    "run {} does not belong to this folder's shard {}; the folder mixes shards",
+                    row.run_id, manifest.shard
+                ),
+            });
+        }
         merged.rows.extend(results.rows);
     }
     merged.rows = merged.latest_by_run();
@@ -188,5 +190,31 @@ mod tests {
             err.to_string().contains("only shards of one study"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn merge_refuses_shards_made_with_other_overrides() {
+        let base = std::env::temp_dir().join(format!(
+            "offload-twin-merge-overrides-{}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&base);
+        let s = study();
+        let metrics = vec!["mu".to_owned()];
+        for (k, set) in [(0, "sim.duration_s=0.5"), (1, "sim.duration_s=0.6")] {
+            let shard = Shard { index: k, count: 2 };
+            let opts = SweepOptions {
+                shard,
+                overrides: vec![set.to_owned()],
+                ..SweepOptions::default()
+            };
+            let runs = prepare(&s, shard, &opts.overrides).unwrap();
+            run_sweep(&s, runs, &metrics, &base.join(format!("s{k}")), &opts, fake).unwrap();
+        }
+        let err = merge(&[base.join("s0"), base.join("s1")], &base.join("m")).unwrap_err();
+        assert!(matches!(err, SweepError::Mismatch { .. }), "{err}");
+        assert!(err.to_string().contains("overrides"), "{err}");
+        assert!(err.to_string().contains("sim.duration_s=0.6"), "{err}");
+        assert!(!base.join("m").exists(), "nothing written");
     }
 }

@@ -91,8 +91,20 @@ impl std::fmt::Display for Shard {
     }
 }
 
+/// An axis as `sweep.json` records it: its path and every value.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AxisRecord {
+    /// Dotted scenario path.
+    pub path: String,
+    /// The values, as TOML value text.
+    pub values: Vec<String>,
+}
+
 /// What `sweep.json` records: enough for `merge` and `plot` to read the
-/// results without the study file.
+/// results without the study file, and the provenance of the results (the
+/// binary's version, the study and base files' hashes, the command line's
+/// overrides, the shard and the axes), which `--resume` and `merge` check so
+/// that runs of different settings never end up in one file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
     /// Study name.
@@ -101,16 +113,38 @@ pub struct Manifest {
     pub description: String,
     /// The base scenario as resolved.
     pub base: PathBuf,
+    /// Version of the `offload-twin` that ran the sweep (empty in folders
+    /// written before it was recorded).
+    #[serde(default)]
+    pub version: String,
+    /// SHA-256 of the study file's text, hex.
+    #[serde(default)]
+    pub study_sha256: String,
+    /// SHA-256 of the base scenario's text, hex.
+    #[serde(default)]
+    pub base_sha256: String,
+    /// The command line's `--set` overrides, applied to every run after the
+    /// axes, in order.
+    #[serde(default)]
+    pub overrides: Vec<String>,
     /// Runs in the whole study.
     pub run_count: usize,
     /// The shard this folder holds.
     pub shard: Shard,
+    /// The axes and their values.
+    #[serde(default)]
+    pub axes: Vec<AxisRecord>,
     /// Parameter columns.
     pub params: Vec<String>,
     /// Metric columns.
     pub metrics: Vec<String>,
     /// The study's plots.
     pub plots: Vec<PlotSpec>,
+}
+
+/// The version string recorded in `sweep.json`.
+pub fn binary_version() -> String {
+    format!("offload-twin {}", env!("CARGO_PKG_VERSION"))
 }
 
 impl Manifest {
@@ -137,6 +171,142 @@ impl Manifest {
         std::fs::write(&path, text + "\n").map_err(|source| SweepError::Io { path, source })
     }
 
+    /// The manifest of `study` run as `shard` with the command line's
+    /// `overrides`.
+    pub fn of(
+        study: &Study,
+        shard: Shard,
+        overrides: &[String],
+        metric_names: &[String],
+    ) -> Manifest {
+        Manifest {
+            study: study.name.clone(),
+            description: study.description.clone(),
+            base: study.base.clone(),
+            version: binary_version(),
+            study_sha256: study.study_sha256.clone(),
+            base_sha256: study.base_sha256.clone(),
+            overrides: overrides.to_vec(),
+            run_count: study.run_count(),
+            shard,
+            axes: study
+                .axes
+                .iter()
+                .map(|a| AxisRecord {
+                    path: a.path.clone(),
+                    values: a.values.clone(),
+                })
+                .collect(),
+            params: study.axis_paths(),
+            metrics: metric_names.to_vec(),
+            plots: study.plots.clone(),
+        }
+    }
+
+    /// The first way in which `other` was made differently from `self`, as
+    /// "what: here …, there …", or `None` when both hold runs of the same
+    /// study made the same way. The shard is compared only when
+    /// `same_shard`.
+    pub fn difference(&self, other: &Manifest, same_shard: bool) -> Option<String> {
+        let list = |v: &[String]| {
+            if v.is_empty() {
+                "none".to_owned()
+            } else {
+                v.iter()
+                    .map(|s| format!("`--set {s}`"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            }
+        };
+        let or_unrecorded = |s: &str| {
+            if s.is_empty() {
+                "(not recorded)".to_owned()
+            } else {
+                s.to_owned()
+            }
+        };
+        if self.version != other.version {
+            return Some(format!(
+                "the binary's version: {} against {}",
+                or_unrecorded(&self.version),
+                or_unrecorded(&other.version)
+            ));
+        }
+        if self.study != other.study {
+            return Some(format!(
+                "the study's name: `{}` against `{}`",
+                self.study, other.study
+            ));
+        }
+        if self.study_sha256 != other.study_sha256 {
+            return Some(format!(
+                "the study file's SHA-256: {} against {} (the study file was changed)",
+                or_unrecorded(&self.study_sha256),
+                or_unrecorded(&other.study_sha256)
+            ));
+        }
+        if self.base_sha256 != other.base_sha256 {
+            return Some(format!(
+                "the base scenario's SHA-256: {} against {} (the base scenario {} was changed)",
+                or_unrecorded(&self.base_sha256),
+                or_unrecorded(&other.base_sha256),
+                other.base.display()
+            ));
+        }
+        if self.overrides != other.overrides {
+            return Some(format!(
+                "the command line's overrides: {} against {}",
+                list(&self.overrides),
+                list(&other.overrides)
+            ));
+        }
+        if self.axes != other.axes {
+            let what = self
+                .axes
+                .iter()
+                .zip(&other.axes)
+                .find(|(a, b)| a != b)
+                .map(|(a, b)| {
+                    if a.path != b.path {
+                        format!("axis `{}` against axis `{}`", a.path, b.path)
+                    } else {
+                        format!(
+                            "axis `{}` with {} values [{}] against {} values [{}]",
+                            a.path,
+                            a.values.len(),
+                            preview(&a.values),
+                            b.values.len(),
+                            preview(&b.values)
+                        )
+                    }
+                })
+                .unwrap_or_else(|| {
+                    format!("{} axes against {}", self.axes.len(), other.axes.len())
+                });
+            return Some(format!("the axes: {what}"));
+        }
+        if self.run_count != other.run_count {
+            return Some(format!(
+                "the run count: {} against {}",
+                self.run_count, other.run_count
+            ));
+        }
+        if self.header() != other.header() {
+            return Some(format!(
+                "the columns: {} against {}",
+                self.header().columns().join(","),
+                other.header().columns().join(",")
+            ));
+        }
+        if same_shard && self.shard != other.shard {
+            return Some(format!(
+                "the shard: --shard {} against --shard {}",
+                self.shard, other.shard
+            ));
+        }
+        None
+    }
+
     /// The results header.
     pub fn header(&self) -> Header {
         Header {
@@ -144,6 +314,16 @@ impl Manifest {
             metrics: self.metrics.clone(),
         }
     }
+}
+
+/// The first few of `values`, for messages.
+fn preview(values: &[String]) -> String {
+    const SHOWN: usize = 4;
+    let mut shown: Vec<String> = values.iter().take(SHOWN).map(|v| cell_text(v)).collect();
+    if values.len() > SHOWN {
+        shown.push("…".to_owned());
+    }
+    shown.join(", ")
 }
 
 /// A run with its validated scenario.
@@ -166,11 +346,16 @@ pub fn prepare(
 ) -> Result<Vec<PreparedRun>, SweepError> {
     let runs = study.runs();
     let total = runs.len();
+    // The base is read once, not once per run.
+    let source = Scenario::source(&study.base).map_err(|e| SweepError::Study {
+        origin: study.name.clone(),
+        message: format!("base scenario: {e}"),
+    })?;
     let checked: Vec<Result<PreparedRun, String>> = runs
         .into_par_iter()
         .map(|spec| {
             let overrides = spec.overrides(study, extra);
-            match Scenario::open(Some(&study.base), &overrides) {
+            match source.scenario(&overrides) {
                 Ok(scenario) => Ok(PreparedRun { spec, scenario }),
                 Err(e) => Err(format!(
                     "run {} ({}): {e}",
@@ -192,12 +377,14 @@ pub fn prepare(
     if !errors.is_empty() {
         // The same mistake usually repeats on every run: show a few.
         const SHOWN: usize = 5;
+        let invalid = errors.len();
         let more = errors.len().saturating_sub(SHOWN);
         let mut shown: Vec<String> = errors.iter().take(SHOWN).cloned().collect();
         if more > 0 {
             shown.push(format!("… and {more} more"));
         }
         return Err(SweepError::InvalidRuns {
+            invalid,
             total,
             errors: shown,
         });
@@ -229,6 +416,9 @@ pub struct SweepOptions {
     pub retry_failed: bool,
     /// Draw a progress bar on standard error (when it is a terminal).
     pub progress: bool,
+    /// The command line's `--set` overrides (recorded in `sweep.json` and
+    /// checked on `--resume`).
+    pub overrides: Vec<String>,
 }
 
 impl Default for SweepOptions {
@@ -239,6 +429,7 @@ impl Default for SweepOptions {
             resume: false,
             retry_failed: false,
             progress: false,
+            overrides: Vec::new(),
         }
     }
 }
@@ -281,16 +472,7 @@ where
         path: out_dir.to_owned(),
         source,
     })?;
-    let manifest = Manifest {
-        study: study.name.clone(),
-        description: study.description.clone(),
-        base: study.base.clone(),
-        run_count: study.run_count(),
-        shard: opts.shard,
-        params: study.axis_paths(),
-        metrics: crate::figures::names(),
-        plots: study.plots.clone(),
-    };
+    let manifest = Manifest::of(study, opts.shard, &opts.overrides, &crate::figures::names());
     let header = manifest.header();
     let results_path = out_dir.join(RESULTS_FILE);
     let (writer, done) = if results_path.exists() {
@@ -302,7 +484,38 @@ where
                     .to_owned(),
             });
         }
+        // Only the same study, made the same way, may be continued: the
+        // folder's provenance must match this sweep's.
+        let manifest_path = out_dir.join(MANIFEST_FILE);
+        if !manifest_path.exists() {
+            return Err(SweepError::Mismatch {
+                path: manifest_path,
+                message: "is missing, so nothing tells which study and settings made \
+                          results.csv; cannot resume (choose another --out)"
+                    .to_owned(),
+            });
+        }
+        let existing = Manifest::read(out_dir)?;
+        if let Some(difference) = existing.difference(&manifest, true) {
+            return Err(SweepError::Mismatch {
+                path: manifest_path,
+                message: format!(
+                    "cannot resume: this folder's runs differ from this sweep in {difference} \
+                     (folder first, this sweep second); resume with the same study, \
+                     overrides and shard, or choose another --out"
+                ),
+            });
+        }
         let (writer, rows) = ResultsWriter::resume(&results_path, &header)?;
+        if let Some(row) = rows.iter().find(|r| !opts.shard.contains(r.run_id)) {
+            return Err(SweepError::Mismatch {
+                path: results_path,
+                message: format!(
+                    "cannot resume: run {} does not belong to shard {}",
+                    row.run_id, opts.shard
+                ),
+            });
+        }
         let done: BTreeSet<usize> = rows
             .iter()
             .filter(|r| r.is_ok() || !opts.retry_failed)
@@ -336,12 +549,13 @@ where
     }
     bar.set_prefix(study.name.clone());
 
+    let threads = worker_threads(opts.jobs, todo.len());
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
+        .num_threads(threads)
         .build()
         .map_err(|e| SweepError::Results {
             path: results_path.clone(),
-            message: format!("cannot start {} worker threads: {e}", opts.jobs),
+            message: format!("cannot start {threads} worker threads: {e}"),
         })?;
     let writer = Mutex::new(writer);
     let failed = Mutex::new(0usize);
@@ -362,7 +576,7 @@ where
                     *n += 1;
                 }
                 bar.suspend(|| {
-                    eprintln!(
+                    crate::errln!(
                         "run {} ({}) failed: {message}",
                         prepared.spec.run_id,
                         describe(study, &prepared.spec)
@@ -399,6 +613,20 @@ where
         wall_s: start.elapsed().as_secs_f64(),
         results: results_path,
     })
+}
+
+/// Most worker threads per CPU core: runs are CPU-bound, so more only
+/// costs memory and start-up time.
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
+/// Worker threads for `jobs` requested and `runs` to do: at least 1, at
+/// most one per run and [`MAX_THREADS_PER_CORE`] per core (`--jobs 100000`
+/// on a 3-run study starts 3 threads, not 100,000).
+pub fn worker_threads(jobs: usize, runs: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    jobs.min(runs)
+        .min(cores.saturating_mul(MAX_THREADS_PER_CORE))
+        .max(1)
 }
 
 /// The text of a panic payload.
@@ -606,5 +834,103 @@ mod tests {
         };
         let report = run_sweep(&s, all, &dir, &retry, fake).unwrap();
         assert_eq!(report.ran, 1);
+    }
+
+    /// Half of the study in `dir`, as a killed sweep leaves it.
+    fn half_done(s: &Study, dir: &Path, opts: &SweepOptions) {
+        let first = prepare(s, opts.shard, &opts.overrides)
+            .unwrap()
+            .into_iter()
+            .take(1)
+            .collect();
+        run_sweep(s, first, dir, opts, fake).unwrap();
+    }
+
+    fn refused(result: Result<SweepReport, SweepError>, what: &str) {
+        match result {
+            Err(e @ SweepError::Mismatch { .. }) => {
+                assert!(e.to_string().contains(what), "{e}")
+            }
+            Err(e) => panic!("wrong error: {e}"),
+            Ok(_) => panic!("resume with another {what} was accepted"),
+        }
+    }
+
+    #[test]
+    fn resume_refuses_other_overrides_shards_axes_and_studies() {
+        let s = study();
+        let base = SweepOptions {
+            resume: true,
+            overrides: vec!["sim.duration_s=0.5".to_owned()],
+            ..SweepOptions::default()
+        };
+        // Other overrides.
+        let dir = temp_dir("mixed-overrides");
+        half_done(&s, &dir, &base);
+        let other = SweepOptions {
+            overrides: vec!["sim.duration_s=0.7".to_owned()],
+            ..base.clone()
+        };
+        let runs = prepare(&s, Shard::default(), &other.overrides).unwrap();
+        refused(run_sweep(&s, runs, &dir, &other, fake), "overrides");
+        // The same overrides resume.
+        let runs = prepare(&s, Shard::default(), &base.overrides).unwrap();
+        let report = run_sweep(&s, runs, &dir, &base, fake).unwrap();
+        assert_eq!((report.skipped, report.ran), (1, 5));
+
+        // Another shard.
+        let dir = temp_dir("mixed-shard");
+        let shard0 = SweepOptions {
+            shard: Shard { index: 0, count: 2 },
+            ..base.clone()
+        };
+        half_done(&s, &dir, &shard0);
+        let shard1 = SweepOptions {
+            shard: Shard { index: 1, count: 2 },
+            ..base.clone()
+        };
+        let runs = prepare(&s, shard1.shard, &base.overrides).unwrap();
+        refused(run_sweep(&s, runs, &dir, &shard1, fake), "shard");
+
+        // Changed axes (a value changed: same count, other values).
+        let dir = temp_dir("mixed-axes");
+        half_done(&s, &dir, &base);
+        let mut changed = s.clone();
+        changed.axes[0].values[2] = "2.5".to_owned();
+        let runs = prepare(&changed, Shard::default(), &base.overrides).unwrap();
+        refused(
+            run_sweep(&changed, runs, &dir, &base, fake),
+            "rig.mount.mount_height_m",
+        );
+
+        // A changed study file.
+        let mut edited = s.clone();
+        edited.study_sha256 = "0".repeat(64);
+        let runs = prepare(&edited, Shard::default(), &base.overrides).unwrap();
+        refused(
+            run_sweep(&edited, runs, &dir, &base, fake),
+            "study file",
+        );
+    }
+
+    #[test]
+    fn the_manifest_records_the_provenance() {
+        let s = study();
+        let dir = temp_dir("provenance");
+        let opts = SweepOptions {
+            overrides: vec!["sim.seed=4".to_owned()],
+            shard: Shard { index: 1, count: 3 },
+            ..SweepOptions::default()
+        };
+        let runs = prepare(&s, opts.shard, &opts.overrides).unwrap();
+        run_sweep(&s, runs, &dir, &opts, fake).unwrap();
+        let m = Manifest::read(&dir).unwrap();
+        assert_eq!(m.version, binary_version());
+        assert_eq!(m.overrides, opts.overrides);
+        assert_eq!(m.shard, opts.shard);
+        assert_eq!(m.study_sha256.len(), 64);
+        assert_eq!(m.base_sha256.len(), 64);
+        assert_eq!(m.axes.len(), 2);
+        assert_eq!(m.axes[0].values, ["1.2", "1.9", "3.0"]);
     }
 }

@@ -30,6 +30,7 @@ use serde::{Deserialize, Serialize};
 use super::error::SweepError;
 use super::results::FIXED_COLUMNS;
 use crate::figures::{self, Figure};
+use crate::scenario::{BUILTIN_SCENARIOS, Scenario};
 
 /// Most runs one study may expand to: a guard against a typo such as
 /// `count = 10000` on three grid axes.
@@ -194,6 +195,20 @@ pub struct Study {
     pub axes: Vec<Axis>,
     /// The plots.
     pub plots: Vec<PlotSpec>,
+    /// SHA-256 of the study file's text, hex (recorded in `sweep.json`).
+    pub study_sha256: String,
+    /// SHA-256 of the base scenario's text, hex; empty when the base could
+    /// not be read (the runs' preparation then reports why).
+    pub base_sha256: String,
+}
+
+/// SHA-256 of `bytes`, as lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// One run of a study.
@@ -351,15 +366,30 @@ impl Study {
                     .map_err(|m| bad(format!("plot[{i}].{field}: {m}")))?;
             }
         }
+        // A file relative to the study's folder, or else a built-in
+        // scenario's bare name; a file that does not exist is an error, never
+        // a fallback to a built-in copy of the same name.
         let base = match base_dir {
-            Some(dir) if !dir.join(&file.base).exists() && !Path::new(&file.base).exists() => {
-                // Not a file: a built-in scenario's name, resolved by Scenario::open.
-                PathBuf::from(&file.base)
+            Some(dir) if dir.join(&file.base).exists() => dir.join(&file.base),
+            _ if Scenario::is_builtin_name(&file.base) => PathBuf::from(&file.base),
+            Some(dir) => {
+                let names: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect();
+                return Err(bad(format!(
+                    "base `{}`: there is no file {} (relative to the study's folder), and \
+                     it is not the bare name of a built-in scenario ({})",
+                    file.base,
+                    dir.join(&file.base).display(),
+                    names.join(", ")
+                )));
             }
-            Some(dir) => dir.join(&file.base),
             None => PathBuf::from(&file.base),
         };
+        let base_sha256 = Scenario::source(&base)
+            .map(|source| sha256_hex(source.text.as_bytes()))
+            .unwrap_or_default();
         Ok(Study {
+            study_sha256: sha256_hex(text.as_bytes()),
+            base_sha256,
             name: file.name.unwrap_or_else(|| default_name.to_owned()),
             description: file.description,
             base,
@@ -411,10 +441,26 @@ impl Study {
 /// Expand one axis into TOML value texts: its one source of values (`values`,
 /// `range` or `random`) is found and expanded in a single match.
 fn expand_axis(spec: &AxisSpec) -> Result<Vec<String>, String> {
+    let numbers = |xs: Vec<f64>| -> Result<Vec<String>, String> {
+        match xs.iter().find(|x| !x.is_finite()) {
+            Some(x) => Err(format!(
+                "the axis reaches {x}: its bounds are too far apart to be represented"
+            )),
+            None => Ok(xs.into_iter().map(float_text).collect()),
+        }
+    };
     let values: Vec<String> = match (&spec.values, &spec.range, &spec.random) {
-        (Some(values), None, None) => values.iter().map(value_text).collect::<Result<_, _>>()?,
-        (None, Some(range), None) => expand_range(range)?.into_iter().map(float_text).collect(),
-        (None, None, Some(random)) => expand_random(random)?.into_iter().map(float_text).collect(),
+        (Some(values), None, None) => {
+            if values.len() > MAX_RUNS {
+                return Err(format!(
+                    "{} values; at most {MAX_RUNS} are allowed",
+                    values.len()
+                ));
+            }
+            values.iter().map(value_text).collect::<Result<_, _>>()?
+        }
+        (None, Some(range), None) => numbers(expand_range(range)?)?,
+        (None, None, Some(random)) => numbers(expand_random(random)?)?,
         _ => return Err("give exactly one of `values`, `range` and `random`".to_owned()),
     };
     if values.is_empty() {
@@ -433,8 +479,11 @@ pub fn expand_range(range: &RangeSpec) -> Result<Vec<f64>, String> {
     }
     match (range.count, range.step) {
         (Some(count), None) => {
-            if count == 0 {
-                return Err("range count is 0; expected at least 1".to_owned());
+            // Checked before anything is allocated: `count` may be any u64.
+            if count == 0 || count > MAX_RUNS {
+                return Err(format!(
+                    "range count = {count} is out of range; allowed range [1, {MAX_RUNS}]"
+                ));
             }
             if count == 1 {
                 return Ok(vec![range.start]);
@@ -454,10 +503,17 @@ pub fn expand_range(range: &RangeSpec) -> Result<Vec<f64>, String> {
                     range.stop, range.start
                 ));
             }
-            let n = ((range.stop - range.start) / step + 1e-9).floor() as usize + 1;
-            if n > MAX_RUNS {
-                return Err(format!("range has {n} values; at most {MAX_RUNS}"));
+            // Counted in floating point and checked before the cast and the
+            // allocation: a tiny step gives an astronomically long axis.
+            let n = ((range.stop - range.start) / step + 1e-9).floor() + 1.0;
+            if !(n <= MAX_RUNS as f64) {
+                return Err(format!(
+                    "range from {:?} to {:?} by step {step:?} has {n:e} values; at most \
+                     {MAX_RUNS} are allowed (choose a larger step)",
+                    range.start, range.stop
+                ));
             }
+            let n = n as usize;
             Ok((0..n).map(|i| range.start + step * i as f64).collect())
         }
         _ => Err("give exactly one of range `count` and `step`".to_owned()),
