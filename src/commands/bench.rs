@@ -41,9 +41,9 @@ pub fn run(args: &BenchArgs) -> ExitCode {
         Ok(r) => {
             if args.json {
                 match serde_json::to_string_pretty(&r) {
-                    Ok(text) => println!("{text}"),
+                    Ok(text) => crate::outln!("{text}"),
                     Err(e) => {
-                        eprintln!("error: {e}");
+                        crate::errln!("error: {e}");
                         return ExitCode::from(1);
                     }
                 }
@@ -53,12 +53,12 @@ pub fn run(args: &BenchArgs) -> ExitCode {
                 } else {
                     format!("rapier {}, {} substeps", r.articulation, r.solver_substeps)
                 };
-                println!(
+                crate::outln!(
                     "bench: {} ({}), dt = {} s, {engine}, one thread; median of {} runs after a warm-up",
                     r.scenario, r.controller, r.dt_s, r.repeat
                 );
                 for (name, s) in [("plain", &r.plain), ("recorded", &r.recorded)] {
-                    println!(
+                    crate::outln!(
                         "  {name:<9} {:>9.0} steps/s  {:>7.1}x real time  (range {:.1}–{:.1}x; loop alone {:.1}x; {:.2} s simulated per run){}",
                         s.steps_per_s,
                         s.real_time_factor,
@@ -72,10 +72,10 @@ pub fn run(args: &BenchArgs) -> ExitCode {
                             .unwrap_or_default()
                     );
                 }
-                println!("  recording overhead {:.1} %", 100.0 * r.recording_overhead);
+                crate::outln!("  recording overhead {:.1} %", 100.0 * r.recording_overhead);
                 for (name, s) in [("plain", &r.plain), ("recorded", &r.recorded)] {
                     let f = &s.time_fractions;
-                    println!(
+                    crate::outln!(
                         "  time in ({name}): robot physics {:.0} %, rig {:.0} %, controller {:.0} %, other {:.0} %",
                         100.0 * f.physics_s,
                         100.0 * f.rig_s,
@@ -87,7 +87,7 @@ pub fn run(args: &BenchArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(error) => {
-            eprintln!("error: {error:#}");
+            crate::errln!("error: {error:#}");
             ExitCode::from(2)
         }
     }

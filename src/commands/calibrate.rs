@@ -5,7 +5,6 @@
 //! Exit codes: 0 when at least one plan solved, 1 when none did (each plan's
 //! status and binding constraints are still printed), 2 for bad input.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -109,7 +108,7 @@ pub fn run(args: &CalibrateArgs) -> ExitCode {
     let r = match report(args) {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            crate::errln!("error: {}", crate::cli::error_text(&e));
             return ExitCode::from(2);
         }
     };
@@ -117,18 +116,18 @@ pub fn run(args: &CalibrateArgs) -> ExitCode {
         match serde_json::to_string_pretty(&r) {
             Ok(s) => s + "\n",
             Err(e) => {
-                eprintln!("error: {e}");
+                crate::errln!("error: {e}");
                 return ExitCode::from(1);
             }
         }
     } else {
         text(&r)
     };
-    let _ = std::io::stdout().write_all(out.as_bytes());
+    crate::out!("{}", out);
     if r.plans.iter().any(|p| p.status.is_solved()) {
         ExitCode::SUCCESS
     } else {
-        eprintln!("error: no plan is feasible; see each plan's conflicting constraints");
+        crate::errln!("error: no plan is feasible; see each plan's conflicting constraints");
         ExitCode::from(1)
     }
 }

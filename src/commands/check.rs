@@ -4,7 +4,6 @@
 //! Exit code 0 when the scenario is valid, 2 (bad input) with the errors on
 //! standard error when it is not.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -42,12 +41,12 @@ pub fn resolved_text(args: &CheckArgs) -> anyhow::Result<String> {
 pub fn run(args: &CheckArgs) -> ExitCode {
     match resolved_text(args) {
         Ok(text) => {
-            // A closed pipe (`check … | head`) is not an error of the scenario.
-            let _ = std::io::stdout().write_all(text.as_bytes());
+            // A closed pipe (`check … | head`) ends quietly with status 141.
+            crate::out!("{}", text);
             ExitCode::SUCCESS
         }
         Err(error) => {
-            eprintln!("error: {error:#}");
+            crate::errln!("error: {}", crate::cli::error_text(&error));
             ExitCode::from(2)
         }
     }

@@ -71,25 +71,27 @@ pub fn run(args: &ErrorsArgs) -> ExitCode {
     let forces = match compute(args) {
         Ok(forces) => forces,
         Err(message) => {
-            eprintln!("error: {message}");
+            crate::errln!("error: {message}");
             return ExitCode::from(2);
         }
     };
     if args.json {
         match serde_json::to_string(&forces) {
-            Ok(text) => println!("{text}"),
+            Ok(text) => crate::outln!("{text}"),
             Err(error) => {
-                eprintln!("error: could not write JSON: {error}");
+                crate::errln!("error: could not write JSON: {error}");
                 return ExitCode::from(1);
             }
         }
     } else {
-        println!(
+        crate::outln!(
             "off-vertical error forces for F = {} N, h = {} m, r = {} m:",
-            args.force_n, args.height_m, args.radius_m
+            args.force_n,
+            args.height_m,
+            args.radius_m
         );
-        println!("  vertical error F_z = {:.4} N", forces.vertical_error_n);
-        println!("  radial error   F_r = {:.4} N", forces.radial_error_n);
+        crate::outln!("  vertical error F_z = {:.4} N", forces.vertical_error_n);
+        crate::outln!("  radial error   F_r = {:.4} N", forces.radial_error_n);
     }
     ExitCode::SUCCESS
 }

@@ -43,12 +43,12 @@ pub struct GapArgs {
 pub fn run(args: &GapArgs) -> ExitCode {
     match execute(args) {
         Ok((dir, text)) => {
-            println!("{text}");
-            eprintln!("written to {}", dir.display());
+            crate::outln!("{text}");
+            crate::errln!("written to {}", dir.display());
             ExitCode::SUCCESS
         }
         Err(error) => {
-            eprintln!("error: {error:#}");
+            crate::errln!("error: {}", crate::cli::error_text(&error));
             let code = match error.downcast_ref::<GapError>() {
                 Some(GapError::Run { .. }) | Some(GapError::Output { .. }) => 1,
                 _ => 2,

@@ -5,7 +5,6 @@
 //! Exit codes: 0 fitted, 1 the solver failed, 2 bad input (file, columns,
 //! values, too few rows).
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -41,23 +40,28 @@ pub fn fit(args: &IdentifyArgs) -> anyhow::Result<Identification> {
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.measurements.display()))?;
     if let Some(w) = args.robot_weight_n {
         anyhow::ensure!(
-            w.is_finite() && w > 0.0,
-            "--robot-weight-n = {w} must be > 0 N"
+            w.is_finite() && w > 0.0 && w <= identify::MAX_ABS_FORCE_N,
+            "--robot-weight-n = {w} is out of range; allowed range (0, {}] N",
+            identify::MAX_ABS_FORCE_N
         );
     }
     anyhow::ensure!(
         args.bend_wrap_rad.is_finite()
             && (0.0..=std::f64::consts::TAU).contains(&args.bend_wrap_rad),
-        "--bend-wrap-rad = {} must be in [0, 2π]",
-        args.bend_wrap_rad
+        "--bend-wrap-rad = {} is out of range; allowed range [0, {:.6}] rad (2π)",
+        args.bend_wrap_rad,
+        std::f64::consts::TAU
     );
+    if let Some(h) = args.reference_height_m {
+        identify::check_reference_height(h)?;
+    }
     let path = args.measurements.display().to_string();
     let readings = identify::parse_csv(&text, args.robot_weight_n, args.bend_wrap_rad)
         .map_err(|e| anyhow::anyhow!("{path}: {e}"))?;
     let opts = IdentifyOptions {
         reference_height_m: args.reference_height_m,
     };
-    identify::identify(&readings, opts).map_err(|e| anyhow::anyhow!("{path}: {e}"))
+    identify::identify(&readings, opts).map_err(|e| anyhow::Error::new(e).context(path))
 }
 
 /// The identification as text, ending with the `[rig]` fragment.
@@ -104,15 +108,20 @@ pub fn run(args: &IdentifyArgs) -> ExitCode {
     let id = match fit(args) {
         Ok(id) => id,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            return ExitCode::from(2);
+            crate::errln!("error: {}", crate::cli::error_text(&e));
+            // A fit that did not converge is a failure, not bad input.
+            let failed = matches!(
+                e.downcast_ref::<identify::IdentifyError>(),
+                Some(identify::IdentifyError::NotConverged(_))
+            );
+            return ExitCode::from(if failed { 1 } else { 2 });
         }
     };
     let out = if args.json {
         let mut v = match serde_json::to_value(&id) {
             Ok(v) => v,
             Err(e) => {
-                eprintln!("error: {e}");
+                crate::errln!("error: {e}");
                 return ExitCode::from(1);
             }
         };
@@ -121,7 +130,7 @@ pub fn run(args: &IdentifyArgs) -> ExitCode {
     } else {
         text(&id)
     };
-    let _ = std::io::stdout().write_all(out.as_bytes());
+    crate::out!("{}", out);
     if id.status.is_solved() {
         ExitCode::SUCCESS
     } else {

@@ -43,7 +43,7 @@ pub fn run(args: &MergeArgs) -> ExitCode {
     });
     match result {
         Ok((report, files)) => {
-            eprintln!(
+            crate::errln!(
                 "merged {} folders: {} of {} runs ({} failed) into {}",
                 report.inputs.len(),
                 report.runs,
@@ -52,7 +52,7 @@ pub fn run(args: &MergeArgs) -> ExitCode {
                 report.results.display()
             );
             for f in files {
-                eprintln!("plot: {}", f.display());
+                crate::errln!("plot: {}", f.display());
             }
             if report.missing.is_empty() {
                 ExitCode::SUCCESS
@@ -63,7 +63,7 @@ pub fn run(args: &MergeArgs) -> ExitCode {
                     .take(20)
                     .map(|i| i.to_string())
                     .collect();
-                eprintln!(
+                crate::errln!(
                     "missing {} runs: {}{}",
                     report.missing.len(),
                     shown.join(", "),
@@ -77,7 +77,7 @@ pub fn run(args: &MergeArgs) -> ExitCode {
             }
         }
         Err(error) => {
-            eprintln!("error: {error}");
+            crate::errln!("error: {error}");
             ExitCode::from(2)
         }
     }

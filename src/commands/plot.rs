@@ -49,11 +49,11 @@ pub enum KindArg {
 pub fn run(args: &PlotArgs) -> ExitCode {
     match execute(args) {
         Ok(path) => {
-            eprintln!("plot: {}", path.display());
+            crate::errln!("plot: {}", path.display());
             ExitCode::SUCCESS
         }
         Err(error) => {
-            eprintln!("error: {error}");
+            crate::errln!("error: {error}");
             ExitCode::from(2)
         }
     }

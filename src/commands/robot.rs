@@ -87,29 +87,33 @@ pub fn run(args: &RobotArgs) -> ExitCode {
     let (model, warnings) = match load_robot(&args.robot) {
         Ok(x) => x,
         Err(e) => {
-            eprintln!("error: {e}");
+            crate::errln!("error: {e}");
             return ExitCode::from(2);
         }
     };
     if args.json {
-        println!("{}", describe_json(&model, &warnings));
+        crate::outln!("{}", describe_json(&model, &warnings));
         return ExitCode::SUCCESS;
     }
     let mp = model.mass_properties();
-    println!(
+    crate::outln!(
         "robot `{}`: {:.3} kg, CoM in base frame at the default pose [{:.4}, {:.4}, {:.4}] m",
-        model.name, mp.total_mass_kg, mp.com_in_base_m.x, mp.com_in_base_m.y, mp.com_in_base_m.z
+        model.name,
+        mp.total_mass_kg,
+        mp.com_in_base_m.x,
+        mp.com_in_base_m.y,
+        mp.com_in_base_m.z
     );
-    println!("links ({}):", model.links.len());
+    crate::outln!("links ({}):", model.links.len());
     for l in &model.links {
-        println!(
+        crate::outln!(
             "  {:<24} {:>8.4} kg{}",
             l.name,
             l.mass_kg,
             if l.removable { "  (removable)" } else { "" }
         );
     }
-    println!(
+    crate::outln!(
         "joints ({}, {} actuated):",
         model.joints.len(),
         model.num_actuated()
@@ -119,7 +123,7 @@ pub fn run(args: &RobotArgs) -> ExitCode {
             (Some(lo), Some(hi)) => format!("[{lo:.3}, {hi:.3}]"),
             _ => "unlimited".into(),
         };
-        println!(
+        crate::outln!(
             "  {:<24} {:<10} {lim:<18} effort {:.1} velocity {:.1}",
             j.name,
             j.kind.as_str(),
@@ -129,13 +133,17 @@ pub fn run(args: &RobotArgs) -> ExitCode {
     }
     for f in &model.frames {
         let t = f.link_from_frame.translation;
-        println!(
+        crate::outln!(
             "frame {} on {} at [{:.4}, {:.4}, {:.4}] m",
-            f.name, model.links[f.link].name, t.x, t.y, t.z
+            f.name,
+            model.links[f.link].name,
+            t.x,
+            t.y,
+            t.z
         );
     }
     for w in &warnings {
-        println!("warning: {w}");
+        crate::outln!("warning: {w}");
     }
     ExitCode::SUCCESS
 }

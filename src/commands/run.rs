@@ -142,7 +142,7 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
     // Files this run will not write but an earlier run left in `out`: say so,
     // so that nobody reads an old time series next to a new summary.
     for note in stale_files(&out, scenario.output.timeseries, record) {
-        eprintln!("{note}");
+        crate::errln!("{note}");
     }
     let opts = RunOptions {
         duration_s: args.duration_s,
@@ -150,8 +150,8 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
     };
     match sim::run_scenario(&scenario, &opts) {
         Ok(result) => {
-            print!("{}", summary_table(&result.summary));
-            print!("{files}");
+            crate::out!("{}", summary_table(&result.summary));
+            crate::out!("{files}");
             Ok((ExitCode::SUCCESS, out))
         }
         Err(SimError::BlowUp {
@@ -160,16 +160,16 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
             partial,
         }) => {
             if let Some(partial) = partial {
-                print!("{}", summary_table(&partial.summary));
-                print!("{files}");
+                crate::out!("{}", summary_table(&partial.summary));
+                crate::out!("{files}");
             }
-            eprintln!("error: simulation stopped at t = {t_s:.4} s: {cause}");
-            eprintln!("(everything up to then is kept in {})", out.display());
+            crate::errln!("error: simulation stopped at t = {t_s:.4} s: {cause}");
+            crate::errln!("(everything up to then is kept in {})", out.display());
             Ok((ExitCode::from(1), out))
         }
         Err(e) if e.is_bad_input() => Err(e.into()),
         Err(e) => {
-            eprintln!("error: {e}");
+            crate::errln!("error: {e}");
             Ok((ExitCode::from(1), out))
         }
     }
@@ -179,7 +179,11 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
 /// summary always, the time series only with `output.timeseries`, the
 /// recording only when recording.
 fn written_files(out: &Path, timeseries: bool, record: bool) -> String {
-    let mut lines = format!("wrote {}\n", out.join(sim::SUMMARY_FILE).display());
+    let mut lines = format!(
+        "wrote {} (timing: {})\n",
+        out.join(sim::SUMMARY_FILE).display(),
+        out.join(sim::TIMING_FILE).display()
+    );
     if timeseries {
         lines += &format!("wrote {}\n", out.join(sim::TIMESERIES_FILE).display());
     }
@@ -218,7 +222,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
     match run_inner(args) {
         Ok((code, _)) => code,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            crate::errln!("error: {}", crate::cli::error_text(&error));
             ExitCode::from(2)
         }
     }
