@@ -303,7 +303,11 @@ fn identify_fits_many_good_readings() {
     let mut k = 0u64;
     for i in 0..20_000 {
         let h = 0.2 + 0.6 * ((i % 100) as f64) / 99.0;
-        let (dir, s) = if i % 2 == 0 { ("down", 1.0) } else { ("up", -1.0) };
+        let (dir, s) = if i % 2 == 0 {
+            ("down", 1.0)
+        } else {
+            ("up", -1.0)
+        };
         let phi = [1.2, 1.57, 1.9][(i / 2) % 3];
         let tension = (117.2 + 2.3 * (0.45 - h) + s * 1.0) * (s * 0.1 * phi).exp();
         // Deterministic noise in ±0.01 N.

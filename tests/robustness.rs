@@ -54,7 +54,14 @@ fn calibrate_with_a_bad_footprint_is_an_error_not_a_panic() {
         )
         .unwrap();
         let out = run_in(&dir, &["calibrate", "s.toml"]);
-        assert_bad_input(&out, &["calibration.base_footprint", "allowed range", "s.toml, line"]);
+        assert_bad_input(
+            &out,
+            &[
+                "calibration.base_footprint",
+                "allowed range",
+                "s.toml, line",
+            ],
+        );
     }
 }
 
@@ -133,7 +140,11 @@ fn identify_refuses_an_infinite_or_huge_reference_height() {
     let mut csv = String::from("height_m,direction,reading_n,weight_n\n");
     for i in 0..12 {
         let dir = if i % 2 == 0 { "down" } else { "up" };
-        csv += &format!("{},{dir},{},150\n", 0.3 + 0.05 * f64::from(i), 40.0 + f64::from(i));
+        csv += &format!(
+            "{},{dir},{},150\n",
+            0.3 + 0.05 * f64::from(i),
+            40.0 + f64::from(i)
+        );
     }
     std::fs::write(dir.join("m.csv"), csv).unwrap();
     let huge = format!("1{}", "0".repeat(400));
@@ -142,7 +153,10 @@ fn identify_refuses_an_infinite_or_huge_reference_height() {
             &dir,
             &["identify", "m.csv", &format!("--reference-height-m={h}")],
         );
-        assert_bad_input(&out, &["--reference-height-m", "allowed range [-100, 100] m"]);
+        assert_bad_input(
+            &out,
+            &["--reference-height-m", "allowed range [-100, 100] m"],
+        );
     }
 }
 
@@ -178,7 +192,10 @@ fn many_invalid_schedule_entries_are_all_reported() {
     let err = stderr(&out);
     let reported = err.lines().filter(|l| l.contains(".vx_mps`")).count();
     assert_eq!(reported, n, "{}", &err[..err.len().min(500)]);
-    assert!(err.contains(&format!("s.toml, line {}", 3 * n)), "last line named");
+    assert!(
+        err.contains(&format!("s.toml, line {}", 3 * n)),
+        "last line named"
+    );
 }
 
 #[test]
@@ -222,7 +239,12 @@ fn seeds_up_to_the_toml_limit_are_accepted_and_beyond_it_named() {
     let dir = temp("seeds");
     let ok = run_in(
         &dir,
-        &["check", "magnecko-moon-rig-walk", "--set", "sim.seed=9223372036854775807"],
+        &[
+            "check",
+            "magnecko-moon-rig-walk",
+            "--set",
+            "sim.seed=9223372036854775807",
+        ],
     );
     assert!(ok.status.success(), "{}", stderr(&ok));
     std::fs::write(dir.join("s.toml"), "[sim]\nseed = 9223372036854775808\n").unwrap();
@@ -230,9 +252,17 @@ fn seeds_up_to_the_toml_limit_are_accepted_and_beyond_it_named() {
     assert_bad_input(&out, &["line 2", "sim.seed", "9223372036854775807"]);
     let out = run_in(
         &dir,
-        &["check", "magnecko-moon-rig-walk", "--set", "sim.seed=18446744073709551615"],
+        &[
+            "check",
+            "magnecko-moon-rig-walk",
+            "--set",
+            "sim.seed=18446744073709551615",
+        ],
     );
-    assert_bad_input(&out, &["--set sim.seed=18446744073709551615", "out of range"]);
+    assert_bad_input(
+        &out,
+        &["--set sim.seed=18446744073709551615", "out of range"],
+    );
 }
 
 #[test]
@@ -241,7 +271,10 @@ fn toml_syntax_errors_name_the_key_and_line() {
     for (text, key) in [
         ("[sim]\ndt_s = \n", "sim.dt_s"),
         ("[sim]\ndt_s = 0.0.1\n", "sim.dt_s"),
-        ("[rig.mount]\nmount_height_m = 1.9 2\n", "rig.mount.mount_height_m"),
+        (
+            "[rig.mount]\nmount_height_m = 1.9 2\n",
+            "rig.mount.mount_height_m",
+        ),
     ] {
         std::fs::write(dir.join("s.toml"), text).unwrap();
         let out = run_in(&dir, &["check", "s.toml"]);

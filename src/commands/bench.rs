@@ -55,7 +55,10 @@ pub fn run(args: &BenchArgs) -> ExitCode {
                 };
                 crate::outln!(
                     "bench: {} ({}), dt = {} s, {engine}, one thread; median of {} runs after a warm-up",
-                    r.scenario, r.controller, r.dt_s, r.repeat
+                    r.scenario,
+                    r.controller,
+                    r.dt_s,
+                    r.repeat
                 );
                 for (name, s) in [("plain", &r.plain), ("recorded", &r.recorded)] {
                     crate::outln!(
@@ -87,7 +90,7 @@ pub fn run(args: &BenchArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(error) => {
-            crate::errln!("error: {error:#}");
+            crate::errln!("error: {}", crate::cli::error_text(&error));
             ExitCode::from(2)
         }
     }

@@ -61,7 +61,10 @@ impl Checker {
             let range = format_range((lo, lo_bound), (hi, hi_bound), unit);
             self.push(
                 field,
-                format!("value {} is out of range; allowed range {range}", num(value)),
+                format!(
+                    "value {} is out of range; allowed range {range}",
+                    num(value)
+                ),
             );
         }
     }
