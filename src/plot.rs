@@ -103,6 +103,10 @@ fn bounds(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
         return None;
     }
     let span = hi - lo;
+    if !span.is_finite() {
+        // ±1e308: no axis can span it (and plotters' ticks would not end).
+        return None;
+    }
     let pad = if span > 0.0 {
         0.05 * span
     } else {

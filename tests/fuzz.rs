@@ -7,7 +7,8 @@
 //! subnormal, wrong types, odd Unicode, long lists), plus raw bytes.
 //!
 //! CI runs a bounded number of cases per property (`FUZZ_CASES`, default 48:
-//! seconds). A longer campaign, documented in `docs/scenarios.md`:
+//! seconds). A longer campaign, documented in `docs/scenarios.md` ("Bad
+//! input, limits and fuzzing"):
 //!
 //! ```sh
 //! FUZZ_CASES=20000 cargo test --release --test fuzz

@@ -11,13 +11,14 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum RigError {
     /// A parameter lies outside its valid range.
-    #[error("rig parameter `{field}` = {value} is out of range: allowed {allowed}")]
+    #[error("rig parameter `{field}` = {value} is out of range; allowed range {allowed}")]
     OutOfRange {
         /// Dotted path of the parameter, e.g. `spring.coil_count`.
         field: String,
         /// The value that was given.
         value: f64,
-        /// The allowed range, in words, e.g. `1 to 16`.
+        /// The allowed range in interval notation with its unit, e.g.
+        /// `[1, 16]` or `(0, 50] m`.
         allowed: String,
     },
     /// Two or more parameters are individually valid but inconsistent.
@@ -46,6 +47,44 @@ pub enum RigError {
     },
 }
 
+/// The unit of a parameter, from the SI suffix of its name (`_m` → m,
+/// `_n_per_m` → N/m, …); empty for a count or a ratio.
+pub fn unit_of(field: &str) -> &'static str {
+    let name = field.rsplit('.').next().unwrap_or(field);
+    let name = name.split('[').next().unwrap_or(name);
+    const UNITS: [(&str, &str); 13] = [
+        ("_ns_per_m", "N·s/m"),
+        ("_n_per_m", "N/m"),
+        ("_per_m", "1/m"),
+        ("_mps2", "m/s²"),
+        ("_mps", "m/s"),
+        ("_kgm2", "kg·m²"),
+        ("_kg", "kg"),
+        ("_hz", "Hz"),
+        ("_rad", "rad"),
+        ("_m", "m"),
+        ("_n", "N"),
+        ("_s", "s"),
+        ("_w", "W"),
+    ];
+    UNITS
+        .iter()
+        .find(|(suffix, _)| name.ends_with(suffix))
+        .map_or("", |(_, unit)| unit)
+}
+
+/// `[lo, hi] unit` (or `(lo, hi] unit` when `open_lo`), the interval
+/// notation of every range message.
+pub fn interval(lo: f64, hi: f64, open_lo: bool, unit: &str) -> String {
+    let unit = if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
+    let open = if open_lo { '(' } else { '[' };
+    format!("{open}{lo}, {hi}]{unit}")
+}
+
 /// Check that `value` is finite and within `[min, max]`.
 pub(crate) fn check_range(field: &str, value: f64, min: f64, max: f64) -> Result<(), RigError> {
     if value.is_finite() && value >= min && value <= max {
@@ -54,7 +93,7 @@ pub(crate) fn check_range(field: &str, value: f64, min: f64, max: f64) -> Result
         Err(RigError::OutOfRange {
             field: field.to_owned(),
             value,
-            allowed: format!("{min} to {max}"),
+            allowed: interval(min, max, false, unit_of(field)),
         })
     }
 }
@@ -67,7 +106,19 @@ pub(crate) fn check_positive(field: &str, value: f64, max: f64) -> Result<(), Ri
         Err(RigError::OutOfRange {
             field: field.to_owned(),
             value,
-            allowed: format!("greater than 0 and at most {max}"),
+            allowed: interval(0.0, max, true, unit_of(field)),
+        })
+    }
+}
+
+/// Check that a list has at most `max` entries (the field is the list).
+pub(crate) fn check_len(field: &str, len: usize, max: usize) -> Result<(), RigError> {
+    if len <= max {
+        Ok(())
+    } else {
+        Err(RigError::Inconsistent {
+            field: field.to_owned(),
+            reason: format!("has {len} entries; allowed at most {max}"),
         })
     }
 }

@@ -56,11 +56,10 @@ impl GuideParams {
             0.0,
             1.0,
         )?;
-        check_range(
-            "guide.bend_wrap_angles_rad.len()",
-            self.bend_wrap_angles_rad.len() as f64,
-            0.0,
-            16.0,
+        crate::error::check_len(
+            "guide.bend_wrap_angles_rad",
+            self.bend_wrap_angles_rad.len(),
+            16,
         )?;
         for (i, wrap_rad) in self.bend_wrap_angles_rad.iter().enumerate() {
             check_range(

@@ -125,7 +125,7 @@ mod tests {
             .to_string();
         assert!(message.contains("spring.coil_count"), "{message}");
         assert!(message.contains('0'), "{message}");
-        assert!(message.contains("1 to 16"), "{message}");
+        assert!(message.contains("allowed range [1, 16]"), "{message}");
 
         let mut params = RigParams::default();
         params.rope.ea_n = f64::NAN;

@@ -111,7 +111,10 @@ pub const MAX_COIL_CHOICES: usize = 32;
 /// Most coils in a pack.
 pub const MAX_COILS: u32 = 1000;
 /// Most removable parts: the planner tries every subset of them (2^n).
-pub const MAX_REMOVABLE_PARTS: usize = 10;
+pub const MAX_REMOVABLE_PARTS: usize = 8;
+/// Most discrete choices the planner solves (subsets of removable parts ×
+/// coil counts), each a QP solved up to 50 times: a bound on its run time.
+pub const MAX_PLAN_CHOICES: usize = 256;
 /// Most ballast mounts (each is a variable of every plan's QP).
 pub const MAX_BALLAST_MOUNTS: usize = 64;
 /// Largest mass accepted for a ballast mount, the simulation's added mass
@@ -166,6 +169,18 @@ impl CalibrationParams {
         }
         if let Some(links) = &self.removable_links {
             c.max_len(&f("removable_links"), links.len(), MAX_REMOVABLE_PARTS);
+            let coils = self.allowed_coil_counts.len().max(1);
+            let choices = coils.saturating_mul(1usize << links.len().min(MAX_REMOVABLE_PARTS));
+            if links.len() <= MAX_REMOVABLE_PARTS && choices > MAX_PLAN_CHOICES {
+                c.push(
+                    f("removable_links"),
+                    format!(
+                        "{} links and {coils} coil counts make {choices} plans \
+                         (2^links × coil counts); allowed at most {MAX_PLAN_CHOICES}",
+                        links.len()
+                    ),
+                );
+            }
             for (i, name) in links.iter().enumerate() {
                 c.non_blank(&f(&format!("removable_links[{i}]")), name);
             }

@@ -526,6 +526,21 @@ pub fn plan(problem: &CalibrationProblem) -> Result<CalibrationReport, PlanError
             super::MAX_COIL_CHOICES
         )));
     }
+    let choices = problem
+        .spring
+        .allowed_coil_counts
+        .len()
+        .max(1)
+        .saturating_mul(1usize << parts.len());
+    if choices > super::MAX_PLAN_CHOICES {
+        return Err(PlanError::Item(format!(
+            "{} removable parts and {} coil counts make {choices} plans; at most {} are \
+             solved (remove parts from calibration.removable_links or coil counts)",
+            parts.len(),
+            problem.spring.allowed_coil_counts.len().max(1),
+            super::MAX_PLAN_CHOICES
+        )));
+    }
     if problem.budget.ballast_mounts.len() > super::MAX_BALLAST_MOUNTS {
         return Err(PlanError::Item(format!(
             "{} ballast mounts: at most {} are allowed",

@@ -36,20 +36,24 @@ pub struct ErrorForces {
 /// Check the arguments and compute the error forces; the error message names
 /// the option, its value and the allowed range.
 pub fn compute(args: &ErrorsArgs) -> Result<ErrorForces, String> {
+    // Upper bounds far beyond any rig, low enough that F·r/ℓ cannot overflow.
     let checks = [
-        ("--force-n", args.force_n, false, "a finite number >= 0"),
-        ("--height-m", args.height_m, true, "a finite number > 0"),
-        ("--radius-m", args.radius_m, false, "a finite number >= 0"),
+        ("--force-n", args.force_n, false, 1e9, "[0, 1e9] N"),
+        ("--height-m", args.height_m, true, 1e6, "(0, 1e6] m"),
+        ("--radius-m", args.radius_m, false, 1e6, "[0, 1e6] m"),
     ];
-    for (name, value, strictly_positive, allowed) in checks {
+    for (name, value, strictly_positive, max, allowed) in checks {
         let ok = value.is_finite()
+            && value <= max
             && if strictly_positive {
                 value > 0.0
             } else {
                 value >= 0.0
             };
         if !ok {
-            return Err(format!("{name} = {value} is invalid: allowed {allowed}"));
+            return Err(format!(
+                "{name} = {value} is out of range; allowed range {allowed}"
+            ));
         }
     }
     Ok(ErrorForces {

@@ -408,7 +408,7 @@ impl<'a> Source<'a> {
                 }
                 unknown.describe()
             }
-            None => raw,
+            None => plain_type_words(&raw),
         };
         let location = self.locate(&path);
         // A table-level error in the file may come from an override inside
@@ -508,6 +508,34 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
+}
+
+/// serde's type names in words a user reads: "expected usize" becomes
+/// "expected a whole number in [0, 9223372036854775807]", "expected f64"
+/// "expected a number".
+fn plain_type_words(message: &str) -> String {
+    let mut text = message.to_owned();
+    for (rust, words) in [
+        (
+            "expected usize",
+            "expected a whole number in [0, 9223372036854775807]",
+        ),
+        (
+            "expected u64",
+            "expected a whole number in [0, 9223372036854775807]",
+        ),
+        ("expected u32", "expected a whole number in [0, 4294967295]"),
+        ("expected u8", "expected a whole number in [0, 255]"),
+        ("expected i64", "expected a whole number"),
+        ("expected f64", "expected a number"),
+        ("expected a boolean", "expected `true` or `false`"),
+    ] {
+        if text.ends_with(rust) {
+            text.truncate(text.len() - rust.len());
+            text.push_str(words);
+        }
+    }
+    text
 }
 
 /// An "unknown field" or "unknown variant" error from serde, taken apart.

@@ -247,10 +247,22 @@ impl Scenario {
         self.environment.check(&mut c);
         self.robot.check(&mut c);
         if let Err(error) = self.rig.validate() {
+            // In the loader's notation: the field and its line come from the
+            // location, the message gives value and interval.
             let (field, message) = match &error {
-                rig::RigError::OutOfRange { field, .. }
-                | rig::RigError::Inconsistent { field, .. } => {
-                    (format!("rig.{field}"), error.to_string())
+                rig::RigError::OutOfRange {
+                    field,
+                    value,
+                    allowed,
+                } => (
+                    format!("rig.{field}"),
+                    format!(
+                        "value {} is out of range; allowed range {allowed}",
+                        validate::num(*value)
+                    ),
+                ),
+                rig::RigError::Inconsistent { field, reason } => {
+                    (format!("rig.{field}"), reason.clone())
                 }
                 _ => ("rig".to_owned(), error.to_string()),
             };

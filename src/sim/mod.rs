@@ -226,10 +226,15 @@ pub struct RunResult {
 /// recording and a summary with the cause have been written.
 pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult, SimError> {
     let duration_s = opts.duration_s.unwrap_or(scenario.sim.duration_s);
-    if !(duration_s.is_finite() && duration_s > 0.0) {
+    let max_s = crate::scenario::sim::MAX_DURATION_S;
+    if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= max_s) {
         return Err(SimError::Build {
-            field: "sim.duration_s".into(),
-            message: format!("run length {duration_s} s is not a positive time"),
+            field: if opts.duration_s.is_some() {
+                "--duration-s".into()
+            } else {
+                "sim.duration_s".into()
+            },
+            message: format!("value {duration_s} is out of range; allowed range (0, {max_s}] s"),
         });
     }
     let built = build_sim(scenario)?;

@@ -155,10 +155,30 @@ impl Manifest {
             path: path.clone(),
             source,
         })?;
-        serde_json::from_str(&text).map_err(|e| SweepError::Results {
-            path,
+        let manifest: Manifest = serde_json::from_str(&text).map_err(|e| SweepError::Results {
+            path: path.clone(),
             message: format!("not a sweep manifest: {e}"),
-        })
+        })?;
+        // A hand-edited or corrupt manifest must not make `merge` divide by
+        // zero or list 10^19 missing runs.
+        let bad = |message: String| SweepError::Results {
+            path: path.clone(),
+            message,
+        };
+        if manifest.run_count > super::study::MAX_RUNS {
+            return Err(bad(format!(
+                "run_count = {} is out of range; allowed range [0, {}]",
+                manifest.run_count,
+                super::study::MAX_RUNS
+            )));
+        }
+        if manifest.shard.count == 0 || manifest.shard.index >= manifest.shard.count {
+            return Err(bad(format!(
+                "shard {}/{} is not a shard: K must be in 0..N, N at least 1",
+                manifest.shard.index, manifest.shard.count
+            )));
+        }
+        Ok(manifest)
     }
 
     /// Write `DIR/sweep.json`.

@@ -384,13 +384,26 @@ impl Study {
             }
             None => PathBuf::from(&file.base),
         };
+        let name = file.name.clone().unwrap_or_else(|| default_name.to_owned());
+        if name.is_empty()
+            || name == "."
+            || name == ".."
+            || !name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+        {
+            return Err(bad(format!(
+                "name `{name}` is not a usable study name; expected letters, digits, `-`, `_` \
+                 or `.` (it names the output folder)"
+            )));
+        }
         let base_sha256 = Scenario::source(&base)
             .map(|source| sha256_hex(source.text.as_bytes()))
             .unwrap_or_default();
         Ok(Study {
             study_sha256: sha256_hex(text.as_bytes()),
             base_sha256,
-            name: file.name.unwrap_or_else(|| default_name.to_owned()),
+            name,
             description: file.description,
             base,
             set: file.set,
