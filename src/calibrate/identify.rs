@@ -567,10 +567,12 @@ fn gauss_newton(
     let n = y.len();
     let mean_y = y.iter().sum::<f64>() / n as f64;
     let mut theta = [mean_y.max(1e-3), 0.0, 0.0, 0.0];
-    // The objective is the mean square, not the sum: its scale does not grow
-    // with the number of readings (with the sum, 20,000 readings made
-    // clarabel stop with InsufficientProgress on a good fit).
-    let weight = 1.0 / n as f64;
+    // Beyond 100 readings the objective is scaled down to the size of 100
+    // readings' sum, so that it does not grow with their number (with the
+    // plain sum, 20,000 readings made clarabel stop with
+    // InsufficientProgress on a good fit); small fits keep the plain sum and
+    // its accuracy.
+    let weight = (100.0 / n as f64).min(1.0);
     let mut status = QpStatus::Solved;
     let mut it = 0;
     while it < 50 {
