@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SUMMARY_KEYS: [&str; 19] = [
+const SUMMARY_KEYS: [&str; 17] = [
     "duration_s",
     "fell",
     "mean_power_w",
@@ -28,9 +28,10 @@ const SUMMARY_KEYS: [&str; 19] = [
     "min_offload_n",
     "max_offload_n",
     "effective_gravity_mps2",
-    "steps_per_s",
-    "real_time_factor",
 ];
+
+/// Keys of `timing.json` (kept out of `summary.json`, which is reproducible).
+const TIMING_KEYS: [&str; 2] = ["steps_per_s", "real_time_factor"];
 
 fn out_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("offload-twin-{name}-{}", std::process::id()));
@@ -80,6 +81,13 @@ fn run_writes_summary_timeseries_and_recording() {
             .expect("json");
     for key in SUMMARY_KEYS {
         assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).expect("timing"))
+            .expect("json");
+    for key in TIMING_KEYS {
+        assert!(timing.get(key).is_some(), "timing lacks {key}");
+        assert!(summary.get(key).is_none(), "summary has timing key {key}");
     }
     assert_eq!(summary["duration_s"].as_f64(), Some(0.4));
     assert!(summary["mean_offload_n"].as_f64().expect("number") > 100.0);
@@ -137,7 +145,8 @@ fn timeseries_off_writes_and_reports_no_timeseries() {
     );
     let wrote: Vec<&str> = stdout.lines().filter(|l| l.starts_with("wrote ")).collect();
     assert_eq!(wrote.len(), 1, "{stdout}");
-    assert!(wrote[0].ends_with("summary.json"), "{stdout}");
+    assert!(wrote[0].contains("summary.json"), "{stdout}");
+    assert!(wrote[0].contains("timing.json"), "{stdout}");
     assert!(out.join("summary.json").is_file());
     assert!(
         !out.join("timeseries.csv").exists(),
