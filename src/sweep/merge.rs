@@ -200,7 +200,6 @@ mod tests {
         ));
         let _ = std::fs::remove_dir_all(&base);
         let s = study();
-        let metrics = vec!["mu".to_owned()];
         for (k, set) in [(0, "sim.duration_s=0.5"), (1, "sim.duration_s=0.6")] {
             let shard = Shard { index: k, count: 2 };
             let opts = SweepOptions {
@@ -209,7 +208,7 @@ mod tests {
                 ..SweepOptions::default()
             };
             let runs = prepare(&s, shard, &opts.overrides).unwrap();
-            run_sweep(&s, runs, &metrics, &base.join(format!("s{k}")), &opts, fake).unwrap();
+            run_sweep(&s, runs, &base.join(format!("s{k}")), &opts, fake).unwrap();
         }
         let err = merge(&[base.join("s0"), base.join("s1")], &base.join("m")).unwrap_err();
         assert!(matches!(err, SweepError::Mismatch { .. }), "{err}");
