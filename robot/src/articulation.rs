@@ -1,26 +1,33 @@
-//! The robot in rapier: a floating-base articulation built from a [`RobotModel`],
-//! in one of two kinds, on a floor, inside a [`RobotWorld`] that owns the rapier
-//! pipeline and steps it, applies the actuators and reports the state.
+//! [`RobotWorld`]: the robot as a floating-base articulation on a floor, stepped by
+//! one of the engines of [`crate::engine`] behind the [`Engine`] interface:
 //!
-//! - [`ArticulationKind::ImpulseJoints`] (default): maximal coordinates, one rigid
-//!   body per link held together by impulse-joint constraints.
-//! - [`ArticulationKind::Multibody`]: reduced coordinates (Featherstone-style
-//!   multibody), joints exact by construction, slower (mass-matrix factorisation).
+//! - [`ArticulationKind::Reduced`] (default): offload-twin's own reduced-coordinate
+//!   engine ([`crate::engine::reduced`]): joints exact, one sparse mass-matrix
+//!   factorisation per step, contacts and limits by projected Gauss–Seidel.
+//! - [`ArticulationKind::ImpulseJoints`]: rapier, maximal coordinates, one rigid
+//!   body per link held together by impulse-joint constraints
+//!   ([`crate::engine::rapier`]).
+//! - [`ArticulationKind::Multibody`]: rapier's reduced-coordinate multibody,
+//!   joints exact by construction, slower (mass-matrix factorisation per substep).
 //!
-//! Public state is in nalgebra types and SI units; rapier's glam types stay inside.
-//! Joint state is read the same way for both kinds, from the link bodies' poses and
-//! velocities: q is the twist angle of the child joint frame about the axis of the
-//! parent joint frame, q̇ = a·(ω_child − ω_parent).
+//! What does not depend on the engine lives here, once: the actuator and
+//! joint-friction laws (turned into one [`JointDrive`] per joint and step), the
+//! joint state (read from the engine once per step and cached), the external
+//! forces of the next step, the reported joint torques, and the links' kinetic
+//! energy and momentum.
 
 use crate::actuator::{
     ActuatorError, ActuatorModel, ActuatorParams, JointCommand, friction_torque_nm,
     implicit_target_and_force, pd_torque_nm,
 };
-use crate::model::{Geometry, JointKind, ModelError, RobotModel};
-use crate::reduced::{ContactSolverParams, JointDrive, ReducedArticulation, ReducedError};
-use nalgebra::{Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use rapier3d_f64::math::{Pose, Rotation, Vector};
-use rapier3d_f64::prelude::*;
+use crate::contact::ContactParams;
+pub use crate::engine::FootContact;
+use crate::engine::rapier::{RapierEngine, RapierJoints, RapierSettings};
+use crate::engine::reduced::ReducedArticulation;
+use crate::engine::{Engine, EngineError, EngineSetup, ExternalForce, JointDrive};
+use crate::model::{ModelError, RobotModel};
+use crate::range::{ParamRange, RangeError};
+use nalgebra::{Isometry3, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -34,15 +41,8 @@ pub enum WorldError {
     #[error(transparent)]
     Actuator(#[from] ActuatorError),
     /// A parameter was out of range.
-    #[error("world parameter {name} = {value} is out of range (allowed: {allowed})")]
-    OutOfRange {
-        /// Name.
-        name: &'static str,
-        /// Value.
-        value: f64,
-        /// Allowed range.
-        allowed: &'static str,
-    },
+    #[error("world parameter {0}")]
+    OutOfRange(#[from] RangeError),
     /// A link with non-positive mass cannot be simulated.
     #[error(
         "link `{0}` has non-positive mass after merging fixed joints; load it through `urdf` to repair it"
@@ -63,28 +63,44 @@ pub enum WorldError {
     /// An index was out of range.
     #[error("no link with index {0}")]
     NoLink(usize),
-    /// The reduced engine refused the model or a step.
-    #[error("reduced articulation: {0}")]
-    Reduced(#[from] ReducedError),
-    /// The engine in use does not offer this.
-    #[error("not supported by this articulation: {0}")]
-    Unsupported(&'static str),
+    /// The engine refused the model or a step, or does not offer a request.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
 }
 
-/// Which rapier articulation.
+/// Which engine steps the robot. Serde names: `reduced`, `impulse`, `multibody`
+/// (`impulse_joints`, the robot crate's former name, is accepted as a
+/// deprecated alias of `impulse`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ArticulationKind {
-    /// rapier's reduced-coordinate multibody joints.
+    /// rapier's reduced-coordinate multibody: joints hold exactly. About 4× slower
+    /// than impulse joints (docs/robot-models.md).
     Multibody,
-    /// rapier's maximal-coordinate impulse joints.
+    /// Rigid bodies tied by rapier's impulse joints: joints are constraints solved
+    /// with the contacts, and may drift slightly. It passes the same
+    /// standing-torque fidelity tests as the multibody (within 1 %) at about 4×
+    /// its speed (docs/robot-models.md).
+    #[serde(rename = "impulse", alias = "impulse_joints")]
     ImpulseJoints,
-    /// offload-twin's own reduced-coordinate engine ([`crate::reduced`]), the
-    /// default: joints exact, one sparse mass-matrix factorisation per step, floor
-    /// contacts and joint limits by projected Gauss–Seidel; about 4× the speed of
-    /// impulse joints (docs/simulation.md). Not rapier.
+    /// offload-twin's own reduced-coordinate engine ([`crate::engine::reduced`]),
+    /// the default: joints exact, one sparse mass-matrix factorisation per step,
+    /// floor contacts and joint limits by projected Gauss–Seidel; about 4× the
+    /// speed of impulse joints (docs/simulation.md). Not rapier;
+    /// `solver_iterations` and `stabilization_iterations` do not apply to it.
     #[default]
     Reduced,
+}
+
+impl ArticulationKind {
+    /// The serde name (`reduced`, `impulse`, `multibody`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ArticulationKind::Multibody => "multibody",
+            ArticulationKind::ImpulseJoints => "impulse",
+            ArticulationKind::Reduced => "reduced",
+        }
+    }
 }
 
 /// Parameters of the simulated world.
@@ -93,30 +109,30 @@ pub enum ArticulationKind {
 pub struct WorldParams {
     /// Articulation kind, default the reduced engine.
     pub articulation: ArticulationKind,
-    /// Physics step (s), default 0.002 (the prototype's); (0, 0.02].
+    /// Physics step (s), default 0.002 (the prototype's); [`Self::DT_S`].
     pub dt_s: f64,
-    /// Gravity in the world frame (m/s²), default (0, 0, −9.81).
+    /// Gravity in the world frame (m/s²), default (0, 0, −9.81); finite.
     pub gravity_mps2: [f64; 3],
     /// Whether the base is welded to the world (test stands, pendulums), default false.
     pub fixed_base: bool,
     /// Whether there is a floor at z = 0, default true.
     pub floor: bool,
-    /// Friction coefficient of robot and floor (combined by rapier's average rule),
-    /// default 0.8 (*estimate*: rubber/magnetic pad on concrete); ≥ 0.
-    pub friction: f64,
-    /// Solver iterations per step, default 4 (rapier's default); 1..=100. In rapier
-    /// 0.36 each one is a substep of dt / n (TGS-soft).
+    /// rapier's solver iterations per step, default 4 (rapier's default);
+    /// [`Self::SOLVER_ITERATIONS`]. In rapier 0.36 each one is a substep of
+    /// dt / n (TGS-soft). Not used by the reduced engine.
     pub solver_iterations: usize,
-    /// Unbiased (stabilization) solver passes per substep, default 2; 0..=100.
-    /// rapier solves friction only in these passes; with its default of 1 a
-    /// multibody's contact friction (one coupled generalized-coordinate block)
-    /// does not converge and the stance creeps (feet slide ≈ 2 cm/s, joints
-    /// ≈ 0.05 rad/s after 10 s). 2 settles both articulations (docs/robot-models.md).
+    /// rapier's unbiased (stabilization) solver passes per substep, default 2;
+    /// [`Self::STABILIZATION_ITERATIONS`]. rapier solves friction only in these
+    /// passes; with its default of 1 a multibody's contact friction (one coupled
+    /// generalized-coordinate block) does not converge and the stance creeps
+    /// (feet slide ≈ 2 cm/s, joints ≈ 0.05 rad/s after 10 s). 2 settles both
+    /// articulations (docs/robot-models.md). Not used by the reduced engine.
     pub stabilization_iterations: usize,
     /// Actuators.
     pub actuator: ActuatorParams,
-    /// Contact and limit solver of the `reduced` articulation (ignored by rapier's).
-    pub contact: ContactSolverParams,
+    /// Floor friction (every engine) and the reduced engine's contact and limit
+    /// solver.
+    pub contact: ContactParams,
 }
 
 impl Default for WorldParams {
@@ -124,149 +140,111 @@ impl Default for WorldParams {
         Self {
             articulation: ArticulationKind::default(),
             dt_s: 0.002,
-            gravity_mps2: [0.0, 0.0, -9.81],
+            gravity_mps2: [0.0, 0.0, -crate::constants::EARTH_GRAVITY_MPS2],
             fixed_base: false,
             floor: true,
-            friction: 0.8,
             solver_iterations: 4,
             stabilization_iterations: 2,
             actuator: ActuatorParams::default(),
-            contact: ContactSolverParams::default(),
+            contact: ContactParams::default(),
         }
     }
 }
 
-/// The contact state of one foot (leaf link).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct FootContact {
-    /// Link index (merged model).
-    pub link: usize,
-    /// Whether the foot touches the floor (positive normal impulse).
-    pub in_contact: bool,
-    /// Force of the floor on the foot, world frame (N), normal + friction.
-    pub force_world_n: [f64; 3],
-    /// Impulse-weighted contact point, world frame (m).
-    pub point_world_m: [f64; 3],
+impl WorldParams {
+    /// Allowed physics steps: [0.0001, 0.01] s. Beyond 10 ms contact and the PD
+    /// loop lose stability for a robot of Magnecko's size; below 0.1 ms a run
+    /// costs more than it gains.
+    pub const DT_S: ParamRange = ParamRange::closed(1e-4, 0.01, "s");
+    /// Allowed rapier solver iterations (substeps) per step: [1, 16].
+    pub const SOLVER_ITERATIONS: ParamRange = ParamRange::closed(1.0, 16.0, "");
+    /// Allowed rapier stabilization passes per substep: [0, 16].
+    pub const STABILIZATION_ITERATIONS: ParamRange = ParamRange::closed(0.0, 16.0, "");
+    /// Each component of the gravity vector: any finite value (m/s²).
+    pub const GRAVITY_MPS2: ParamRange = ParamRange {
+        min: f64::NEG_INFINITY,
+        max: f64::INFINITY,
+        min_inclusive: false,
+        max_inclusive: false,
+        unit: "m/s²",
+    };
+
+    /// Check every field's range.
+    pub fn validate(&self) -> Result<(), WorldError> {
+        self.actuator.validate()?;
+        Self::DT_S.check("dt_s", self.dt_s)?;
+        self.contact.validate()?;
+        Self::SOLVER_ITERATIONS.check_count("solver_iterations", self.solver_iterations)?;
+        Self::STABILIZATION_ITERATIONS
+            .check_count("stabilization_iterations", self.stabilization_iterations)?;
+        for g in self.gravity_mps2 {
+            Self::GRAVITY_MPS2.check("gravity_mps2", g)?;
+        }
+        Ok(())
+    }
 }
 
-#[derive(Debug, Clone, Copy)]
-enum JointHandle {
-    Impulse(ImpulseJointHandle),
-    Multibody(MultibodyJointHandle),
-    /// A joint of the reduced engine (no rapier object).
-    Reduced,
+/// The engine `params` name, built from `setup`.
+fn engine_for(
+    params: &WorldParams,
+    setup: &EngineSetup<'_>,
+) -> Result<Box<dyn Engine>, EngineError> {
+    let rapier = |joints| RapierSettings {
+        joints,
+        solver_iterations: params.solver_iterations,
+        stabilization_iterations: params.stabilization_iterations,
+        implicit_drives: params.actuator.model == ActuatorModel::Implicit,
+    };
+    Ok(match params.articulation {
+        ArticulationKind::Reduced => Box::new(ReducedArticulation::new(setup)?),
+        ArticulationKind::ImpulseJoints => {
+            Box::new(RapierEngine::new(setup, rapier(RapierJoints::Impulse))?)
+        }
+        ArticulationKind::Multibody => {
+            Box::new(RapierEngine::new(setup, rapier(RapierJoints::Multibody))?)
+        }
+    })
 }
 
-#[derive(Debug, Clone, Copy)]
-struct SimJoint {
-    handle: JointHandle,
-    parent: usize,
-    child: usize,
-    kind: JointKind,
-    /// parent link frame → rapier joint frame 1 (x along the axis)
-    link1_from_frame: Isometry3<f64>,
-    /// child link frame → rapier joint frame 2
-    link2_from_frame: Isometry3<f64>,
-    effort: f64,
-    axis_index: JointAxis,
-}
-
-fn v2g(v: &Vector3<f64>) -> Vector {
-    Vector::new(v.x, v.y, v.z)
-}
-fn g2v(v: Vector) -> Vector3<f64> {
-    Vector3::new(v.x, v.y, v.z)
-}
-fn i2p(i: &Isometry3<f64>) -> Pose {
-    let q = i.rotation.quaternion();
-    Pose::from_parts(
-        v2g(&i.translation.vector),
-        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
-    )
-}
-fn p2i(p: &Pose) -> Isometry3<f64> {
-    let r = p.rotation;
-    Isometry3::from_parts(
-        Translation3::new(p.translation.x, p.translation.y, p.translation.z),
-        UnitQuaternion::new_normalize(Quaternion::new(r.w, r.x, r.y, r.z)),
-    )
-}
-
-/// The simulated world with one robot: the engine (rapier's pipeline and sets, or
-/// the reduced engine), the floor, the actuators.
+/// The simulated world with one robot: the engine, the actuators, the joint-state
+/// cache and the external forces of the next step.
 pub struct RobotWorld {
-    /// The rapier world. Private: only [`Self::step`] moves the bodies, so the
-    /// joint state cached after each step stays true. Empty with the reduced engine.
-    physics: PhysicsWorld,
-    /// The reduced engine, for [`ArticulationKind::Reduced`].
-    reduced: Option<Box<ReducedArticulation>>,
-    /// Per-step drive buffer of the reduced engine.
-    drives: Vec<JointDrive>,
+    /// The engine. Private: only [`Self::step`] moves the robot, so the joint
+    /// state cached after each step stays true.
+    engine: Box<dyn Engine>,
     model: RobotModel,
     params: WorldParams,
-    bodies: Vec<RigidBodyHandle>,
-    joints: Vec<SimJoint>,
-    feet: Vec<(usize, Vec<ColliderHandle>)>,
-    floor: Option<ColliderHandle>,
+    /// Effort limit of each joint (N m or N; infinite: none), model order.
+    effort_nm: Vec<f64>,
     command: JointCommand,
+    /// Per-step drive buffer handed to the engine.
+    drives: Vec<JointDrive>,
     torque_nm: Vec<f64>,
     friction_nm: Vec<f64>,
-    external: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
+    /// Per-step buffer of the engine's applied implicit torques.
+    implicit_nm: Vec<f64>,
+    external: Vec<ExternalForce>,
     step_count: u64,
     /// Joint positions and velocities, model order, as of the end of the last step
     /// (or construction): computed once per step, read by every accessor.
     q_rad: Vec<f64>,
     qd_radps: Vec<f64>,
-    /// Wall-clock time spent in rapier's step so far, s (timing only).
+    /// Wall-clock time spent in the engine's step so far, s (timing only).
     physics_wall_s: f64,
 }
 
 impl RobotWorld {
     /// Build the world: the model (fixed joints merged) placed at `world_from_base`
-    /// with joint positions `q0_rad` (model joint order), at rest. The command is
-    /// initialised to hold `q0_rad` with no feed-forward.
+    /// with joint positions `q0_rad` (model joint order), at rest, in the engine
+    /// `params.articulation` names. The command is initialised to hold `q0_rad`
+    /// with no feed-forward.
     pub fn new(
         model: &RobotModel,
         params: WorldParams,
         world_from_base: Isometry3<f64>,
         q0_rad: &[f64],
     ) -> Result<Self, WorldError> {
-        params.actuator.validate()?;
-        if !(params.dt_s > 0.0 && params.dt_s <= 0.02) {
-            return Err(WorldError::OutOfRange {
-                name: "dt_s",
-                value: params.dt_s,
-                allowed: "(0, 0.02]",
-            });
-        }
-        if !(params.friction.is_finite() && params.friction >= 0.0) {
-            return Err(WorldError::OutOfRange {
-                name: "friction",
-                value: params.friction,
-                allowed: ">= 0",
-            });
-        }
-        if !(1..=100).contains(&params.solver_iterations) {
-            return Err(WorldError::OutOfRange {
-                name: "solver_iterations",
-                value: params.solver_iterations as f64,
-                allowed: "1..=100",
-            });
-        }
-        if params.stabilization_iterations > 100 {
-            return Err(WorldError::OutOfRange {
-                name: "stabilization_iterations",
-                value: params.stabilization_iterations as f64,
-                allowed: "0..=100",
-            });
-        }
-        if params.gravity_mps2.iter().any(|g| !g.is_finite()) {
-            return Err(WorldError::OutOfRange {
-                name: "gravity_mps2",
-                value: f64::NAN,
-                allowed: "finite",
-            });
-        }
+        params.validate()?;
         let model = model.merged();
         if let Some(l) = model
             .links
@@ -275,287 +253,30 @@ impl RobotWorld {
         {
             return Err(WorldError::Massless(l.name.clone()));
         }
-        let poses = model.link_poses(q0_rad)?;
-        if params.articulation == ArticulationKind::Reduced {
-            return Self::new_reduced(model, params, world_from_base, q0_rad);
-        }
-        let mut physics = PhysicsWorld::new();
-        physics.gravity = v2g(&Vector3::from(params.gravity_mps2));
-        physics.integration_parameters.dt = params.dt_s;
-        physics.integration_parameters.num_solver_iterations = params.solver_iterations;
-        physics
-            .integration_parameters
-            .num_internal_stabilization_iterations = params.stabilization_iterations;
-        // no CCD: the only thing to collide with is the floor, a half-space, which
-        // nothing can tunnel through (CCD's fast-body checks cost every step)
-        physics.integration_parameters.max_ccd_substeps = 0;
-        // per-point Coulomb friction: its solver impulses are written back per contact,
-        // so the foot forces (and the torque check against them) are exact
-        physics.integration_parameters.friction_model =
-            rapier3d_f64::dynamics::FrictionModel::Coulomb;
-
-        let robot_group =
-            InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
-        let floor_group =
-            InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
-        let mut bodies = Vec::new();
-        let mut feet = Vec::new();
-        let leaves = model.leaf_links();
-        for (i, link) in model.links.iter().enumerate() {
-            let world_from_link = world_from_base * poses[i];
-            let builder = if i == 0 && params.fixed_base {
-                RigidBodyBuilder::fixed()
-            } else {
-                RigidBodyBuilder::dynamic()
-            };
-            let mut inertia = link.inertia_kgm2;
-            // impulse joints: armature as extra inertia about the parent joint axis
-            if params.articulation == ArticulationKind::ImpulseJoints
-                && params.actuator.armature_kgm2 > 0.0
-            {
-                if let Some(j) = model
-                    .parent_joint(i)
-                    .filter(|j| j.kind != JointKind::Prismatic)
-                {
-                    let a = j.axis.into_inner();
-                    inertia += params.actuator.armature_kgm2 * a * a.transpose();
-                }
-            }
-            let m = glam_mat(&inertia);
-            let mprops =
-                MassProperties::with_inertia_matrix(v2g(&link.com_in_link_m), link.mass_kg, m);
-            let rb = builder
-                .pose(i2p(&world_from_link))
-                .additional_mass_properties(mprops)
-                .can_sleep(false)
-                .build();
-            let h = physics.bodies.insert(rb);
-            let mut colliders = Vec::new();
-            for s in &link.collisions {
-                let (shape_builder, fix) = match s.geometry {
-                    Geometry::Box { size_m } => (
-                        ColliderBuilder::cuboid(0.5 * size_m[0], 0.5 * size_m[1], 0.5 * size_m[2]),
-                        Isometry3::identity(),
-                    ),
-                    Geometry::Sphere { radius_m } => {
-                        (ColliderBuilder::ball(radius_m), Isometry3::identity())
-                    }
-                    // parry cylinders are along y; URDF's along z
-                    Geometry::Cylinder { radius_m, length_m } => (
-                        ColliderBuilder::cylinder(0.5 * length_m, radius_m),
-                        Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2),
-                    ),
-                };
-                let c = shape_builder
-                    .position(i2p(&(s.link_from_shape * fix)))
-                    .density(0.0)
-                    .friction(params.friction)
-                    .collision_groups(robot_group)
-                    .solver_groups(robot_group)
-                    .build();
-                colliders.push(
-                    physics
-                        .colliders
-                        .insert_with_parent(c, h, &mut physics.bodies),
-                );
-            }
-            if leaves.contains(&i) {
-                feet.push((i, colliders));
-            }
-            bodies.push(h);
-        }
-        let floor = if params.floor {
-            let ground = physics.bodies.insert(RigidBodyBuilder::fixed().build());
-            // the half-space z ≤ 0 (parry's ball/convex-vs-half-space contact is
-            // cheaper than a box's, and has no edges to fall off)
-            let c = ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(Vector::Z))
-                .friction(params.friction)
-                .collision_groups(floor_group)
-                .solver_groups(floor_group)
-                .build();
-            Some(
-                physics
-                    .colliders
-                    .insert_with_parent(c, ground, &mut physics.bodies),
-            )
-        } else {
-            None
-        };
-
-        let mut joints = Vec::new();
-        for j in model.actuated_joints() {
-            let rot =
-                UnitQuaternion::rotation_between(&Vector3::x(), &j.axis).unwrap_or_else(|| {
-                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
-                });
-            let r = Isometry3::from_parts(Translation3::identity(), rot);
-            let link1_from_frame = j.parent_from_joint * r;
-            let link2_from_frame = r;
-            let (locked, axis_index) = match j.kind {
-                JointKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX),
-                _ => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
-            };
-            let mut b = GenericJointBuilder::new(locked)
-                .local_frame1(i2p(&link1_from_frame))
-                .local_frame2(i2p(&link2_from_frame))
-                .contacts_enabled(false);
-            if let (Some(lo), Some(hi)) = (j.limits.lower, j.limits.upper) {
-                if j.kind != JointKind::Continuous {
-                    b = b.limits(axis_index, [lo, hi]);
-                }
-            }
-            let data = b.build();
-            let (p, c) = (bodies[j.parent], bodies[j.child]);
-            let handle = match params.articulation {
-                ArticulationKind::ImpulseJoints => {
-                    JointHandle::Impulse(physics.impulse_joints.insert(p, c, data, true))
-                }
-                ArticulationKind::Multibody => JointHandle::Multibody(
-                    physics
-                        .multibody_joints
-                        .insert(p, c, data, true)
-                        .ok_or_else(|| {
-                            ModelError::NotATree(format!(
-                                "rapier refused multibody joint `{}`",
-                                j.name
-                            ))
-                        })?,
-                ),
-                // built by `new_reduced`, never here
-                ArticulationKind::Reduced => JointHandle::Reduced,
-            };
-            joints.push(SimJoint {
-                handle,
-                parent: j.parent,
-                child: j.child,
-                kind: j.kind,
-                link1_from_frame,
-                link2_from_frame,
-                effort: j.limits.effort,
-                axis_index,
-            });
-        }
-        if params.articulation == ArticulationKind::Multibody {
-            // multibody link poses come from the joint coordinates: set them to q0
-            for (k, sj) in joints.iter().enumerate() {
-                if let JointHandle::Multibody(h) = sj.handle {
-                    if let Some((mb, id)) = physics.multibody_joints.get_mut(h) {
-                        if let Some(l) = mb.link_mut(id) {
-                            l.joint.apply_displacement(&[q0_rad[k]]);
-                        }
-                        mb.forward_kinematics(&physics.bodies, true);
-                        mb.update_rigid_bodies(&mut physics.bodies, true);
-                    }
-                }
-            }
-        }
-        if params.articulation == ArticulationKind::Multibody {
-            // rapier gives every free angular DoF a default damping of 0.1 N m s/rad,
-            // the floating base's too (a drag against the world); damping and friction
-            // are the actuator model's, so remove it
-            if let Some(JointHandle::Multibody(h)) = joints.first().map(|j| j.handle) {
-                if let Some((mb, _)) = physics.multibody_joints.get_mut(h) {
-                    mb.damping_mut().fill(0.0);
-                }
-            }
-        }
-        if params.articulation == ArticulationKind::Multibody && params.actuator.armature_kgm2 > 0.0
-        {
-            for sj in &joints {
-                if let JointHandle::Multibody(h) = sj.handle {
-                    if let Some((mb, id)) = physics.multibody_joints.get_mut(h) {
-                        let dof = mb.link(id).map(|l| l.assembly_id());
-                        if let Some(dof) = dof {
-                            if mb.armature().len() > dof {
-                                mb.armature_mut()[dof] = params.actuator.armature_kgm2;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        let n = joints.len();
-        let mut world = Self {
-            physics,
-            reduced: None,
-            drives: Vec::new(),
-            model,
-            params,
-            bodies,
-            joints,
-            feet,
-            floor,
-            command: JointCommand::new(q0_rad.to_vec(), vec![0.0; n]),
-            torque_nm: vec![0.0; n],
-            friction_nm: vec![0.0; n],
-            external: Vec::new(),
-            step_count: 0,
-            q_rad: vec![0.0; n],
-            qd_radps: vec![0.0; n],
-            physics_wall_s: 0.0,
-        };
-        world.physics.integration_parameters.dt = params.dt_s;
-        world.refresh_joint_state();
-        Ok(world)
-    }
-
-    /// The reduced-engine world (no rapier objects; `physics` stays empty).
-    fn new_reduced(
-        model: RobotModel,
-        params: WorldParams,
-        world_from_base: Isometry3<f64>,
-        q0_rad: &[f64],
-    ) -> Result<Self, WorldError> {
-        params
-            .contact
-            .validate()
-            .map_err(|(name, value, allowed)| WorldError::OutOfRange {
-                name,
-                value,
-                allowed,
-            })?;
-        let engine = ReducedArticulation::new(
-            &model,
+        // the joint count against the model, the same error for every engine
+        model.link_poses(q0_rad)?;
+        let setup = EngineSetup {
+            model: &model,
             world_from_base,
             q0_rad,
-            params.fixed_base,
-            params.floor,
-            params.friction,
-            params.actuator.armature_kgm2,
-            params.contact,
-        )?;
-        let joints: Vec<SimJoint> = model
-            .actuated_joints()
-            .map(|j| SimJoint {
-                handle: JointHandle::Reduced,
-                parent: j.parent,
-                child: j.child,
-                kind: j.kind,
-                link1_from_frame: j.parent_from_joint,
-                link2_from_frame: Isometry3::identity(),
-                effort: j.limits.effort,
-                axis_index: JointAxis::AngX,
-            })
-            .collect();
-        let feet = model
-            .leaf_links()
-            .into_iter()
-            .map(|l| (l, Vec::new()))
-            .collect();
-        let n = joints.len();
+            fixed_base: params.fixed_base,
+            floor: params.floor,
+            contact: params.contact,
+            armature_kgm2: params.actuator.armature_kgm2,
+        };
+        let engine = engine_for(&params, &setup)?;
+        let effort_nm: Vec<f64> = model.actuated_joints().map(|j| j.limits.effort).collect();
+        let n = effort_nm.len();
         let mut world = Self {
-            physics: PhysicsWorld::new(),
-            reduced: Some(Box::new(engine)),
-            drives: vec![JointDrive::default(); n],
+            engine,
             model,
             params,
-            bodies: Vec::new(),
-            joints,
-            feet,
-            floor: None,
+            effort_nm,
             command: JointCommand::new(q0_rad.to_vec(), vec![0.0; n]),
+            drives: vec![JointDrive::default(); n],
             torque_nm: vec![0.0; n],
             friction_nm: vec![0.0; n],
+            implicit_nm: vec![0.0; n],
             external: Vec::new(),
             step_count: 0,
             q_rad: vec![0.0; n],
@@ -564,38 +285,21 @@ impl RobotWorld {
         };
         world.refresh_joint_state();
         Ok(world)
-    }
-
-    /// The reduced engine, when this world runs it (its energy, momentum, solver
-    /// statistics).
-    pub fn reduced(&self) -> Option<&ReducedArticulation> {
-        self.reduced.as_deref()
     }
 
     /// Set the base twist (velocity of the base-frame origin, angular velocity,
-    /// world) and the joint velocities (model order) of the reduced engine's robot,
-    /// e.g. to start a momentum or energy check; the joint state readout follows.
-    /// rapier's engines: [`WorldError::Unsupported`].
+    /// world) and the joint velocities (model order), e.g. to start a momentum or
+    /// energy check; the joint state readout follows. rapier's engines:
+    /// [`EngineError::Unsupported`].
     pub fn set_velocity(
         &mut self,
         v_base_mps: Vector3<f64>,
         w_base_radps: Vector3<f64>,
         qd: &[f64],
     ) -> Result<(), WorldError> {
-        let Some(engine) = self.reduced.as_deref_mut() else {
-            return Err(WorldError::Unsupported("set_velocity on rapier's engines"));
-        };
-        engine.set_velocity(v_base_mps, w_base_radps, qd)?;
+        self.engine.set_velocity(v_base_mps, w_base_radps, qd)?;
         self.refresh_joint_state();
         Ok(())
-    }
-
-    /// Pose of link `link` in the world.
-    fn link_pose(&self, link: usize) -> Isometry3<f64> {
-        match &self.reduced {
-            Some(r) => r.world_from_links()[link],
-            None => p2i(self.body(link).position()),
-        }
     }
 
     /// The simulated (merged) model: link indices of every per-link output refer to it.
@@ -618,10 +322,9 @@ impl RobotWorld {
         self.step_count as f64 * self.params.dt_s
     }
 
-    /// Set gravity (world, m/s²).
+    /// Set gravity (world, m/s²), from the next step on.
     pub fn set_gravity(&mut self, gravity_mps2: Vector3<f64>) {
         self.params.gravity_mps2 = gravity_mps2.into();
-        self.physics.gravity = v2g(&gravity_mps2);
     }
 
     /// Gravity (world, m/s²).
@@ -629,93 +332,26 @@ impl RobotWorld {
         Vector3::from(self.params.gravity_mps2)
     }
 
-    /// The rapier body of link `link` (merged-model index); None with the reduced
-    /// engine.
-    pub fn body_handle(&self, link: usize) -> Option<RigidBodyHandle> {
-        self.bodies.get(link).copied()
-    }
-
-    /// The floor collider, if any.
-    pub fn floor_collider(&self) -> Option<ColliderHandle> {
-        self.floor
-    }
-
-    fn body(&self, link: usize) -> &RigidBody {
-        &self.physics.bodies[self.bodies[link]]
-    }
-
     /// Pose of every link (`world_from_link`), merged-model order.
     pub fn world_from_links(&self) -> Vec<Isometry3<f64>> {
-        if let Some(r) = &self.reduced {
-            return r.world_from_links().to_vec();
-        }
-        (0..self.bodies.len())
-            .map(|i| p2i(self.body(i).position()))
-            .collect()
+        self.engine.world_from_links()
     }
 
     /// Base pose `world_from_base`.
     pub fn world_from_base(&self) -> Isometry3<f64> {
-        self.link_pose(0)
-    }
-
-    /// (velocity of the centre of mass (m/s), angular velocity (rad/s)) of link `link`
-    /// in the world frame at the end of the last step. Impulse joints: the rigid
-    /// body's. Multibody: J_link · v from the multibody's generalized velocities,
-    /// because rapier refreshes the link bodies' velocities from them only at the start
-    /// of each substep, so after a step they lag by one substep.
-    fn link_velocity(&self, link: usize) -> (Vector3<f64>, Vector3<f64>) {
-        let h = self.bodies[link];
-        if self.params.articulation == ArticulationKind::Multibody {
-            if let Some(id) = self.physics.multibody_joints.rigid_body_link(h) {
-                if let Some(mb) = self.physics.multibody_joints.get_multibody(id.multibody) {
-                    let jac = mb.body_jacobian(id.id);
-                    let v = mb.generalized_velocity();
-                    if jac.ncols() == v.len() {
-                        let mut out = [0.0; 6];
-                        for (r, o) in out.iter_mut().enumerate() {
-                            *o = (0..v.len()).map(|c| jac[(r, c)] * v[c]).sum();
-                        }
-                        return (
-                            Vector3::new(out[0], out[1], out[2]),
-                            Vector3::new(out[3], out[4], out[5]),
-                        );
-                    }
-                }
-            }
-        }
-        let b = &self.physics.bodies[h];
-        (g2v(b.linvel()), g2v(b.angvel()))
-    }
-
-    fn link_point_velocity(&self, link: usize, point_world_m: &Vector3<f64>) -> Vector3<f64> {
-        if let Some(r) = &self.reduced {
-            let (w, v_origin) = r.link_twist(link);
-            let origin = r.world_from_links()[link].translation.vector;
-            return v_origin + w.cross(&(point_world_m - origin));
-        }
-        let (v, w) = self.link_velocity(link);
-        let com = g2v(self.body(link).center_of_mass());
-        v + w.cross(&(point_world_m - com))
+        self.engine.world_from_link(0)
     }
 
     /// Base twist in the world frame: (linear velocity of the base-frame origin (m/s),
     /// angular velocity (rad/s)).
     pub fn base_twist(&self) -> (Vector3<f64>, Vector3<f64>) {
-        if let Some(r) = &self.reduced {
-            let (w, v) = r.link_twist(0);
-            return (v, w);
-        }
-        let origin = g2v(self.body(0).position().translation);
-        (
-            self.link_point_velocity(0, &origin),
-            self.link_velocity(0).1,
-        )
+        let (w, v) = self.engine.link_twist(0);
+        (v, w)
     }
 
     /// Velocity of a point fixed to link `link`, given in world coordinates (m/s).
     pub fn point_velocity(&self, link: usize, point_world_m: &Vector3<f64>) -> Vector3<f64> {
-        self.link_point_velocity(link, point_world_m)
+        self.engine.point_velocity(link, point_world_m)
     }
 
     /// Inverse effective mass of the world point `point_world_m` fixed to link
@@ -735,71 +371,67 @@ impl RobotWorld {
         if link >= self.model.links.len() {
             return Err(WorldError::NoLink(link));
         }
-        if let Some(r) = &self.reduced {
-            return Ok(r.point_inverse_mass_per_kg(link, point_world_m));
-        }
-        if link == 0 && self.params.fixed_base {
-            return Ok(Matrix3::zeros());
-        }
-        let l = &self.model.links[link];
-        let pose = self.link_pose(link);
-        let rot = pose.rotation.to_rotation_matrix();
-        let inertia = rot.matrix() * l.inertia_kgm2 * rot.matrix().transpose();
-        let r = point_world_m - (pose * Point3::from(l.com_in_link_m)).coords;
-        let rx = r.cross_matrix();
-        let inv = inertia.try_inverse().unwrap_or_else(Matrix3::zeros);
-        Ok(Matrix3::identity() / l.mass_kg - rx * inv * rx)
+        Ok(self.engine.point_inverse_mass_per_kg(link, point_world_m))
     }
 
     /// Pose of the named model frame (e.g. `rope_attachment`) in the world.
     pub fn world_from_frame(&self, name: &str) -> Option<Isometry3<f64>> {
         let f = self.model.frame(name)?;
-        Some(self.link_pose(f.link) * f.link_from_frame)
+        Some(self.engine.world_from_link(f.link) * f.link_from_frame)
     }
 
-    fn joint_frames(&self, j: &SimJoint) -> (Isometry3<f64>, Isometry3<f64>) {
-        let f1 = p2i(self.body(j.parent).position()) * j.link1_from_frame;
-        let f2 = p2i(self.body(j.child).position()) * j.link2_from_frame;
-        (f1, f2)
+    /// Kinetic energy of the links (J): Σ ½ m |v_c|² + ½ ωᵀ I_c ω over the
+    /// merged model's links, from the engine's link poses and twists (armature
+    /// not included).
+    pub fn kinetic_energy_j(&self) -> f64 {
+        (0..self.model.links.len())
+            .map(|l| {
+                let (m, c, ic, w) = self.link_motion(l);
+                0.5 * m * c.1.norm_squared() + 0.5 * w.dot(&(ic * w))
+            })
+            .sum()
     }
 
-    fn joint_state(&self, j: &SimJoint) -> (f64, f64) {
-        let (f1, f2) = self.joint_frames(j);
-        let rel = f1.inverse() * f2;
-        let axis_w = f1.rotation * Vector3::x();
-        match j.kind {
-            JointKind::Prismatic => {
-                let p = f2.translation.vector;
-                let v =
-                    self.link_point_velocity(j.child, &p) - self.link_point_velocity(j.parent, &p);
-                (rel.translation.vector.x, axis_w.dot(&v))
-            }
-            _ => {
-                let q = rel.rotation.quaternion();
-                let mut angle = 2.0 * q.i.atan2(q.w);
-                if angle > std::f64::consts::PI {
-                    angle -= 2.0 * std::f64::consts::PI;
-                } else if angle < -std::f64::consts::PI {
-                    angle += 2.0 * std::f64::consts::PI;
-                }
-                let w = self.link_velocity(j.child).1 - self.link_velocity(j.parent).1;
-                (angle, axis_w.dot(&w))
-            }
+    /// Total (angular momentum about the world origin, linear momentum) of the
+    /// links (world): Σ (c × m v_c + I_c ω), Σ m v_c.
+    pub fn momentum(&self) -> (Vector3<f64>, Vector3<f64>) {
+        let mut angular = Vector3::zeros();
+        let mut linear = Vector3::zeros();
+        for l in 0..self.model.links.len() {
+            let (m, (c, v), ic, w) = self.link_motion(l);
+            angular += c.cross(&(v * m)) + ic * w;
+            linear += v * m;
         }
+        (angular, linear)
     }
 
-    /// Recompute the cached joint state from the bodies (after anything moves them).
+    /// Link `l`'s mass, (centre of mass, its velocity), inertia about the centre
+    /// of mass and angular velocity, all world.
+    #[allow(clippy::type_complexity)]
+    fn link_motion(
+        &self,
+        l: usize,
+    ) -> (
+        f64,
+        (Vector3<f64>, Vector3<f64>),
+        nalgebra::Matrix3<f64>,
+        Vector3<f64>,
+    ) {
+        let link = &self.model.links[l];
+        let pose = self.engine.world_from_link(l);
+        let (w, v_origin) = self.engine.link_twist(l);
+        let rot = pose.rotation.to_rotation_matrix();
+        let c = pose * nalgebra::Point3::from(link.com_in_link_m);
+        let v_c = v_origin + w.cross(&(c.coords - pose.translation.vector));
+        let ic = rot.matrix() * link.inertia_kgm2 * rot.matrix().transpose();
+        (link.mass_kg, (c.coords, v_c), ic, w)
+    }
+
+    /// Recompute the cached joint state from the engine (after anything moves the
+    /// robot).
     fn refresh_joint_state(&mut self) {
-        if let Some(r) = &self.reduced {
-            self.q_rad.copy_from_slice(r.q());
-            self.qd_radps.copy_from_slice(r.qd());
-            return;
-        }
-        for k in 0..self.joints.len() {
-            let (q, qd) = self.joint_state(&self.joints[k]);
-            self.q_rad[k] = q;
-            self.qd_radps[k] = qd;
-        }
+        self.engine
+            .read_joint_state(&mut self.q_rad, &mut self.qd_radps);
     }
 
     /// Joint positions (rad or m), model joint order.
@@ -825,7 +457,7 @@ impl RobotWorld {
     /// Set the joint command (targets, feed-forward, optional per-joint gains), held
     /// until changed.
     pub fn set_command(&mut self, command: JointCommand) -> Result<(), WorldError> {
-        command.validate(self.joints.len())?;
+        command.validate(self.effort_nm.len())?;
         self.command = command;
         Ok(())
     }
@@ -851,15 +483,16 @@ impl RobotWorld {
     }
 
     /// Actuator torque each joint received in the last step (N m or N), model order:
-    /// explicit: exactly the applied torque; implicit: impulse joints −λ·n/dt from
-    /// the last substep's motor impulse, multibody the PD law evaluated on the
-    /// end-of-step state the motor solved for (see docs/robot-models.md).
+    /// explicit: exactly the applied torque; implicit: the engine's applied implicit
+    /// torque where it reports one (reduced: exactly; impulse joints: −λ·n/dt from
+    /// the last substep's motor impulse), else (multibody) the PD law evaluated on
+    /// the end-of-step state the motor solved for (see docs/robot-models.md).
     /// Joint friction is not included (see [`Self::joint_friction_torques`]).
     pub fn joint_torques(&self) -> &[f64] {
         &self.torque_nm
     }
 
-    /// Wall-clock time spent inside rapier's step since the world was built, s
+    /// Wall-clock time spent inside the engine's step since the world was built, s
     /// (machine-dependent; for profiling, e.g. `offload-twin bench`).
     pub fn physics_wall_s(&self) -> f64 {
         self.physics_wall_s
@@ -870,217 +503,30 @@ impl RobotWorld {
         &self.friction_nm
     }
 
-    /// Advance one step of `dt_s`: actuators, friction, external forces, physics.
+    /// Contact state of each foot (leaf link) with the floor in the last step.
+    pub fn foot_contacts(&self) -> Vec<FootContact> {
+        self.engine.foot_contacts(self.params.dt_s)
+    }
+
+    /// Advance one step of `dt_s`: the actuator and friction laws on the cached
+    /// joint state become one drive per joint; the engine steps with them, gravity
+    /// and the external forces; the joint state is read back once.
     pub fn step(&mut self) -> Result<(), WorldError> {
-        if self.reduced.is_some() {
-            return self.step_reduced();
+        for k in 0..self.drives.len() {
+            self.drives[k] = self.drive(k);
         }
-        let act = self.params.actuator;
-        for &h in &self.bodies {
-            if let Some(b) = self.physics.bodies.get_mut(h) {
-                b.reset_forces(false);
-                b.reset_torques(false);
-            }
-        }
-        // every joint's state is the one cached at the end of the last step (forces do
-        // not move bodies before the step)
-        for k in 0..self.joints.len() {
-            let j = self.joints[k];
-            let JointLaw {
-                q,
-                qd,
-                qt,
-                ff,
-                kp,
-                kd,
-                friction_nm: fr,
-            } = self.joint_law(k);
-            let mut explicit = fr;
-            match act.model {
-                ActuatorModel::Explicit => {
-                    let tau = pd_torque_nm(kp, kd, qt, q, qd, ff, j.effort);
-                    self.torque_nm[k] = tau;
-                    explicit += tau;
-                }
-                ActuatorModel::Implicit => {
-                    let (target, rest_ff) = implicit_target_and_force(kp, qt, ff);
-                    explicit += rest_ff;
-                    let effort = if j.effort.is_finite() {
-                        j.effort
-                    } else {
-                        Real::MAX
-                    };
-                    let set = |data: &mut GenericJoint| {
-                        data.set_motor_model(j.axis_index, MotorModel::ForceBased);
-                        data.set_motor_position(j.axis_index, target, kp, kd);
-                        data.set_motor_max_force(j.axis_index, effort);
-                    };
-                    match j.handle {
-                        JointHandle::Impulse(h) => {
-                            if let Some(ij) = self.physics.impulse_joints.get_mut(h, false) {
-                                set(&mut ij.data);
-                            }
-                        }
-                        JointHandle::Multibody(h) => {
-                            if let Some((mb, id)) = self.physics.multibody_joints.get_mut(h) {
-                                if let Some(l) = mb.link_mut(id) {
-                                    set(&mut l.joint.data);
-                                }
-                            }
-                        }
-                        JointHandle::Reduced => {}
-                    }
-                }
-            }
-            self.apply_joint_effort(&j, explicit);
-        }
-        for (link, p, f) in std::mem::take(&mut self.external) {
-            let h = self.bodies[link];
-            if let Some(b) = self.physics.bodies.get_mut(h) {
-                b.add_force_at_point(v2g(&f), v2g(&p), false);
-            }
-        }
-        let start = std::time::Instant::now();
-        self.physics.step();
-        self.physics_wall_s += start.elapsed().as_secs_f64();
-        self.step_count += 1;
-        self.refresh_joint_state();
-        if act.model == ActuatorModel::Implicit {
-            // impulse joints: rapier writes back the motor impulse of the last substep
-            // (of dt / n); the torque the joint received in that substep is −λ n / dt
-            // (exact for that substep, and for the step when the load is steady).
-            // Multibody: rapier writes no motor impulse back; the motor solves the PD law
-            // on the end-of-step state, so evaluate that law on it.
-            let substeps = self
-                .physics
-                .integration_parameters
-                .num_solver_iterations
-                .max(1);
-            let per_s = substeps as f64 / self.params.dt_s;
-            for k in 0..self.joints.len() {
-                let (kp, kd) = self.command.gains(k, &act);
-                if let JointHandle::Impulse(h) = self.joints[k].handle {
-                    if let Some(ij) = self.physics.impulse_joints.get(h) {
-                        let axis = self.joints[k].axis_index as usize;
-                        let (_, rest_ff) =
-                            implicit_target_and_force(kp, 0.0, self.command.tau_ff_nm[k]);
-                        self.torque_nm[k] = -ij.data.motors[axis].impulse * per_s + rest_ff;
-                        continue;
-                    }
-                }
-                let (q, qd) = (self.q_rad[k], self.qd_radps[k]);
-                let ff = self.command.tau_ff_nm[k];
-                let effort = self.joints[k].effort;
-                self.torque_nm[k] = if kp > 0.0 {
-                    pd_torque_nm(kp, kd, self.command.q_target_rad[k], q, qd, ff, effort)
-                } else {
-                    pd_torque_nm(0.0, kd, 0.0, 0.0, qd, 0.0, effort) + ff
-                };
-            }
-        }
-        for (i, &h) in self.bodies.iter().enumerate() {
-            let b = &self.physics.bodies[h];
-            let t = b.position().translation;
-            if !(t.is_finite() && b.linvel().is_finite() && b.angvel().is_finite()) {
-                return Err(WorldError::Unstable {
-                    step: self.step_count,
-                    time_s: self.time_s(),
-                    link: self.model.links[i].name.clone(),
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// Joint `k`'s state (cached at the end of the last step: forces do not move
-    /// bodies before the step), command, gains and friction torque, which is also
-    /// stored for [`Self::joint_friction_torques`].
-    fn joint_law(&mut self, k: usize) -> JointLaw {
-        let act = self.params.actuator;
-        let qd = self.qd_radps[k];
-        let (kp, kd) = self.command.gains(k, &act);
-        let friction_nm = friction_torque_nm(
-            qd,
-            act.coulomb_friction_nm,
-            act.viscous_friction_nms_per_rad,
-            act.coulomb_smoothing_radps,
-        );
-        self.friction_nm[k] = friction_nm;
-        JointLaw {
-            q: self.q_rad[k],
-            qd,
-            qt: self.command.q_target_rad[k],
-            ff: self.command.tau_ff_nm[k],
-            kp,
-            kd,
-            friction_nm,
-        }
-    }
-
-    /// [`Self::step`] with the reduced engine: the same actuator and friction laws,
-    /// handed to the engine as explicit forces and implicit spring-dampers.
-    fn step_reduced(&mut self) -> Result<(), WorldError> {
-        let act = self.params.actuator;
         let gravity = self.gravity();
-        for k in 0..self.joints.len() {
-            let j = self.joints[k];
-            let JointLaw {
-                q,
-                qd,
-                qt,
-                ff,
-                kp,
-                kd,
-                friction_nm: fr,
-            } = self.joint_law(k);
-            self.drives[k] = match act.model {
-                ActuatorModel::Explicit => {
-                    let tau = pd_torque_nm(kp, kd, qt, q, qd, ff, j.effort);
-                    self.torque_nm[k] = tau;
-                    JointDrive {
-                        explicit_nm: fr + tau,
-                        ..JointDrive::default()
-                    }
-                }
-                ActuatorModel::Implicit => {
-                    // as rapier's motor: the feed-forward folds into the target
-                    let (target, rest_ff) = implicit_target_and_force(kp, qt, ff);
-                    JointDrive {
-                        explicit_nm: fr + rest_ff,
-                        kp,
-                        kd,
-                        target,
-                        effort: if j.effort.is_finite() {
-                            j.effort
-                        } else {
-                            f64::INFINITY
-                        },
-                    }
-                }
-            };
-        }
-        let external = std::mem::take(&mut self.external);
         let start = std::time::Instant::now();
-        let Some(engine) = self.reduced.as_deref_mut() else {
-            return Ok(());
-        };
-        engine.step(self.params.dt_s, &gravity, &self.drives, &external)?;
+        self.engine
+            .step(self.params.dt_s, &gravity, &self.drives, &self.external)?;
         self.physics_wall_s += start.elapsed().as_secs_f64();
-        self.external = external;
         self.external.clear();
         self.step_count += 1;
-        if act.model == ActuatorModel::Implicit {
-            if let Some(engine) = self.reduced.as_deref() {
-                for k in 0..self.joints.len() {
-                    let (kp, _) = self.command.gains(k, &act);
-                    let (_, rest_ff) =
-                        implicit_target_and_force(kp, 0.0, self.command.tau_ff_nm[k]);
-                    self.torque_nm[k] = engine.implicit_torques()[k] + rest_ff;
-                }
-            }
-        }
         self.refresh_joint_state();
-        if let Some(l) = self.reduced.as_deref().and_then(|r| r.non_finite_link()) {
+        if self.params.actuator.model == ActuatorModel::Implicit {
+            self.implicit_torques();
+        }
+        if let Some(l) = self.engine.non_finite_link() {
             return Err(WorldError::Unstable {
                 step: self.step_count,
                 time_s: self.time_s(),
@@ -1090,130 +536,76 @@ impl RobotWorld {
         Ok(())
     }
 
-    fn apply_joint_effort(&mut self, j: &SimJoint, effort: f64) {
-        if effort == 0.0 {
-            return;
-        }
-        let (f1, f2) = self.joint_frames(j);
-        let axis_w = f1.rotation * Vector3::x();
-        let (hp, hc) = (self.bodies[j.parent], self.bodies[j.child]);
-        match j.kind {
-            JointKind::Prismatic => {
-                let p = v2g(&f2.translation.vector);
-                if let Some(b) = self.physics.bodies.get_mut(hc) {
-                    b.add_force_at_point(v2g(&(axis_w * effort)), p, false);
-                }
-                if let Some(b) = self.physics.bodies.get_mut(hp) {
-                    b.add_force_at_point(v2g(&(-axis_w * effort)), p, false);
+    /// Joint `k`'s drive for the next step from the actuator law on the cached
+    /// state (forces do not move the robot before the step): explicit, the PD
+    /// torque (stored for [`Self::joint_torques`]) plus friction as a force;
+    /// implicit, as rapier's motor, the feed-forward folded into the spring's
+    /// target and friction as a force. The friction is stored for
+    /// [`Self::joint_friction_torques`].
+    fn drive(&mut self, k: usize) -> JointDrive {
+        let act = self.params.actuator;
+        let q = self.q_rad[k];
+        let qd = self.qd_radps[k];
+        let (kp, kd) = self.command.gains(k, &act);
+        let qt = self.command.q_target_rad[k];
+        let ff = self.command.tau_ff_nm[k];
+        let effort = self.effort_nm[k];
+        let friction = friction_torque_nm(
+            qd,
+            act.coulomb_friction_nm,
+            act.viscous_friction_nms_per_rad,
+            act.coulomb_smoothing_radps,
+        );
+        self.friction_nm[k] = friction;
+        match act.model {
+            ActuatorModel::Explicit => {
+                let tau = pd_torque_nm(kp, kd, qt, q, qd, ff, effort);
+                self.torque_nm[k] = tau;
+                JointDrive {
+                    explicit_nm: friction + tau,
+                    ..JointDrive::default()
                 }
             }
-            _ => {
-                if let Some(b) = self.physics.bodies.get_mut(hc) {
-                    b.add_torque(v2g(&(axis_w * effort)), false);
-                }
-                if let Some(b) = self.physics.bodies.get_mut(hp) {
-                    b.add_torque(v2g(&(-axis_w * effort)), false);
+            ActuatorModel::Implicit => {
+                let (target, rest_ff) = implicit_target_and_force(kp, qt, ff);
+                JointDrive {
+                    explicit_nm: friction + rest_ff,
+                    kp,
+                    kd,
+                    target,
+                    effort: if effort.is_finite() {
+                        effort
+                    } else {
+                        f64::INFINITY
+                    },
                 }
             }
         }
     }
 
-    /// Contact state of each foot (leaf link) with the floor, from the solver's last
-    /// normal and friction impulses divided by dt.
-    pub fn foot_contacts(&self) -> Vec<FootContact> {
-        if let Some(r) = &self.reduced {
-            return self
-                .feet
-                .iter()
-                .map(|(link, _)| {
-                    let c = r.contacts()[*link];
-                    let in_contact = c.normal_impulse_ns > 0.0;
-                    FootContact {
-                        link: *link,
-                        in_contact,
-                        force_world_n: c.force_world_n.into(),
-                        point_world_m: if in_contact {
-                            c.point_world_m.into()
-                        } else {
-                            r.world_from_links()[*link].translation.vector.into()
-                        },
-                    }
-                })
-                .collect();
-        }
-        let dt = self.params.dt_s;
-        let mut out = Vec::with_capacity(self.feet.len());
-        for (link, colliders) in &self.feet {
-            let mut force = Vector3::zeros();
-            let mut moment_pt = Vector3::zeros();
-            let mut weight = 0.0;
-            if let Some(floor) = self.floor {
-                for &c in colliders {
-                    let Some(pair) = self.physics.narrow_phase.contact_pair(c, floor) else {
-                        continue;
-                    };
-                    let foot_is_1 = pair.collider1 == c;
-                    // the solver stores the impulse with the sign it applies along the normal from 1 to 2
-                    let sign = if foot_is_1 { -1.0 } else { 1.0 };
-                    let Some(rigid) = pair.rigid() else { continue };
-                    let foot_pose = p2i(self.physics.colliders[c].position());
-                    for m in rigid.solver_manifolds() {
-                        let n = g2v(m.data.normal);
-                        for pt in &m.points {
-                            // `impulse`/`tangent_impulse` are the step totals (summed over
-                            // substeps); the world direction of the friction impulse is known
-                            // only for the last substep (`warmstart_tangent_world`), so the
-                            // total is that direction scaled to the total's magnitude: exact
-                            // when the friction direction is constant within the step.
-                            let last = pt.data.warmstart_tangent_impulse;
-                            let total = pt.data.tangent_impulse;
-                            let w = g2v(pt.data.warmstart_tangent_world);
-                            let friction = if last.norm() > 0.0 {
-                                w * (total.dot(&last).signum() * total.norm() / last.norm())
-                            } else {
-                                Vector3::zeros()
-                            };
-                            let imp = n * pt.data.impulse - friction;
-                            let local = if foot_is_1 { pt.local_p1 } else { pt.local_p2 };
-                            let p = (foot_pose * Point3::from(g2v(local))).coords;
-                            force += sign * imp / dt;
-                            moment_pt += p * pt.data.impulse.abs();
-                            weight += pt.data.impulse.abs();
-                        }
-                    }
-                }
-            }
-            let pos = if weight > 0.0 {
-                moment_pt / weight
+    /// After an implicit step: each joint's torque, the implicit part as the
+    /// engine applied it (or, where it does not report it, the PD law on the
+    /// end-of-step state it solved for) plus the feed-forward left as a force.
+    fn implicit_torques(&mut self) {
+        let act = self.params.actuator;
+        let reported = self
+            .engine
+            .applied_implicit_torques(self.params.dt_s, &mut self.implicit_nm);
+        for k in 0..self.torque_nm.len() {
+            let (kp, kd) = self.command.gains(k, &act);
+            let ff = self.command.tau_ff_nm[k];
+            self.torque_nm[k] = if reported {
+                let (_, rest_ff) = implicit_target_and_force(kp, 0.0, ff);
+                self.implicit_nm[k] + rest_ff
             } else {
-                g2v(self.body(*link).position().translation)
+                let (q, qd) = (self.q_rad[k], self.qd_radps[k]);
+                let effort = self.effort_nm[k];
+                if kp > 0.0 {
+                    pd_torque_nm(kp, kd, self.command.q_target_rad[k], q, qd, ff, effort)
+                } else {
+                    pd_torque_nm(0.0, kd, 0.0, 0.0, qd, 0.0, effort) + ff
+                }
             };
-            out.push(FootContact {
-                link: *link,
-                in_contact: weight > 0.0,
-                force_world_n: force.into(),
-                point_world_m: pos.into(),
-            });
         }
-        out
     }
-}
-
-/// One joint's inputs to the actuator law in a step.
-struct JointLaw {
-    q: f64,
-    qd: f64,
-    qt: f64,
-    ff: f64,
-    kp: f64,
-    kd: f64,
-    friction_nm: f64,
-}
-
-fn glam_mat(m: &nalgebra::Matrix3<f64>) -> rapier3d_f64::math::Matrix {
-    rapier3d_f64::math::Matrix::from_cols(
-        Vector::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
-        Vector::new(m[(0, 1)], m[(1, 1)], m[(2, 1)]),
-        Vector::new(m[(0, 2)], m[(1, 2)], m[(2, 2)]),
-    )
 }

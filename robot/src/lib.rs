@@ -1,6 +1,7 @@
 //! Legged robot models for the offload twin: URDF loading, the built-in
-//! Magnecko-like robot, the rapier articulation, actuators, leg gravity
-//! compensation and the seed paper's power model.
+//! Magnecko-like robot, the engines that step a robot (offload-twin's reduced
+//! engine and rapier's two articulations, behind one interface), actuators, leg
+//! gravity compensation and the seed paper's power model.
 //!
 //! Typical use: get a [`model::RobotModel`] from [`magnecko::model`] or
 //! [`urdf::load_urdf_file`], build an [`articulation::RobotWorld`], set a
@@ -11,14 +12,20 @@
 
 pub mod actuator;
 pub mod articulation;
+pub mod constants;
+pub mod contact;
 pub mod control;
+pub mod engine;
 pub mod gravity_comp;
 pub mod magnecko;
 pub mod model;
 pub mod power;
-pub mod reduced;
+pub mod range;
 pub mod statics;
 pub mod urdf;
 
 pub use articulation::{ArticulationKind, FootContact, RobotWorld, WorldError, WorldParams};
+pub use constants::EARTH_GRAVITY_MPS2;
+pub use contact::ContactParams;
 pub use model::RobotModel;
+pub use range::{ParamRange, RangeError};

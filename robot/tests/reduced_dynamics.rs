@@ -78,7 +78,7 @@ fn driven_joints_in_free_flight_keep_the_momentum_and_the_com_line() {
     };
     let mut w = floating(0.0, actuator, 0.0005);
     let (c0, mass) = com(&w);
-    let (l0, p0) = w.reduced().unwrap().momentum();
+    let (l0, p0) = w.momentum();
     let v0 = p0 / mass;
     assert!(
         l0.norm() > 0.05 && p0.norm() > 0.5,
@@ -98,7 +98,7 @@ fn driven_joints_in_free_flight_keep_the_momentum_and_the_com_line() {
             .unwrap();
         w.step().unwrap();
     }
-    let (l1, p1) = w.reduced().unwrap().momentum();
+    let (l1, p1) = w.momentum();
     let (c1, _) = com(&w);
     let t = steps as f64 * w.dt_s();
     assert!(
@@ -132,7 +132,7 @@ fn kinetic_energy_drift(dt_s: f64) -> f64 {
         j.limits.upper = None;
     }
     let mut w = floating_model(&m, 0.0, limp_actuator(), dt_s);
-    let e0 = w.reduced().unwrap().kinetic_energy_j();
+    let e0 = w.kinetic_energy_j();
     assert!(e0 > 0.5, "a trivial start: {e0} J");
     let q0 = w.joint_positions();
     for _ in 0..(1.0 / dt_s).round() as usize {
@@ -144,7 +144,7 @@ fn kinetic_energy_drift(dt_s: f64) -> f64 {
         .zip(&q0)
         .any(|(q, d)| (q - d).abs() > 0.5);
     assert!(moved, "the legs did not spin");
-    (w.reduced().unwrap().kinetic_energy_j() - e0) / e0
+    (w.kinetic_energy_j() - e0) / e0
 }
 
 #[test]
@@ -169,7 +169,7 @@ fn a_limp_robot_in_free_fall_falls_at_g() {
     let g = 9.81;
     let mut w = floating(g, limp_actuator(), 0.0005);
     let (c0, mass) = com(&w);
-    let (_, p0) = w.reduced().unwrap().momentum();
+    let (_, p0) = w.momentum();
     let v0 = p0 / mass;
     let steps = 2000;
     for _ in 0..steps {
@@ -184,7 +184,7 @@ fn a_limp_robot_in_free_fall_falls_at_g() {
         (c1 - expected).norm() < tol,
         "CoM at {c1}, ½ g t² gives {expected} (tolerance {tol} m)"
     );
-    let (_, p1) = w.reduced().unwrap().momentum();
+    let (_, p1) = w.momentum();
     let dp = (p1 - p0) / (mass * t);
     assert!(
         (dp - Vector3::new(0.0, 0.0, -g)).norm() < 1e-3 * g,
@@ -217,7 +217,10 @@ fn pushed_box(mu: f64, push_fraction_of_mu_w: f64) -> (f64, f64) {
     let model = RobotModel::new("box", vec![block], vec![], vec![], vec![]).unwrap();
     let params = WorldParams {
         articulation: ArticulationKind::Reduced,
-        friction: mu,
+        contact: robot::ContactParams {
+            friction: mu,
+            ..Default::default()
+        },
         gravity_mps2: [0.0, 0.0, -g],
         ..WorldParams::default()
     };

@@ -2,8 +2,9 @@
 //! static inverse dynamics computed independently from the measured contact forces:
 //! τ_j = −a_j · [Σ_{i below j} (c_i − p_j) × m_i g + Σ_{feet below j} (x_f − p_j) × F_f],
 //! i.e. the Jacobian-transpose of the foot forces plus the legs' own weight, within
-//! 1 % of the largest joint torque, at two gravity levels, in both articulations and
-//! both actuator models. Also: the floor carries the whole weight (Newton's 3rd law)
+//! 1 % of the largest joint torque, at two gravity levels, in every engine (the
+//! default reduced engine and rapier's impulse joints and multibody) and both
+//! actuator models. Also: the floor carries the whole weight (Newton's 3rd law)
 //! and the stance settles (regression: multibody stance crept with rapier's single
 //! stabilization pass, impulse-joint implicit torque readout was 7 % off).
 
