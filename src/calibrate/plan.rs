@@ -61,8 +61,9 @@
 use super::qp::{QpProblem, QpSolution, QpStatus};
 use serde::{Deserialize, Serialize};
 
-/// Standard Earth gravity used by the paper, m/s².
-pub const EARTH_GRAVITY_MPS2: f64 = 9.81;
+/// Standard Earth gravity used by the paper, m/s² (the robot crate's one
+/// definition).
+pub use robot::EARTH_GRAVITY_MPS2;
 
 /// Tie-breaker weight on the intervention sizes (kg⁻²), see the module doc.
 const TIE_BREAK_PER_KG2: f64 = 1e-6;

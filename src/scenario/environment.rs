@@ -5,10 +5,11 @@ use serde::{Deserialize, Serialize};
 
 use super::validate::{Bound, Checker};
 
-/// Standard gravity on Earth, m/s². The value the seed paper uses for g_E
-/// (paper, gravity-levels table: Earth 9.81 m/s²). In mode `rig` every link
-/// feels this gravity; the rig takes part of it off the base.
-pub const EARTH_GRAVITY_MPS2: f64 = 9.81;
+/// Standard gravity on Earth, m/s²: the robot crate's one definition, the value
+/// the seed paper uses for g_E (paper, gravity-levels table: Earth 9.81 m/s²). In
+/// mode `rig` every link feels this gravity; the rig takes part of it off the
+/// base.
+pub use robot::EARTH_GRAVITY_MPS2;
 
 /// Lunar surface gravity, m/s² (paper, gravity-levels table: Moon 1.62).
 pub const MOON_GRAVITY_MPS2: f64 = 1.62;
@@ -98,7 +99,9 @@ impl Environment {
                 target_gravity_mps2,
                 (0.0, Bound::Open),
                 (EARTH_GRAVITY_MPS2, Bound::Open),
-                "m/s² (the rig can only take gravity away from Earth's 9.81)",
+                &format!(
+                    "m/s² (the rig can only take gravity away from Earth's {EARTH_GRAVITY_MPS2})"
+                ),
             ),
         }
     }
@@ -153,18 +156,19 @@ impl TryFrom<EnvironmentFile> for Environment {
                     && gravity != EARTH_GRAVITY_MPS2
                 {
                     return Err(format!(
-                        "mode \"rig\" always has Earth gravity, 9.81 m/s², on every link, \
-                         so `gravity_mps2` = {gravity} contradicts it; set \
-                         `target_gravity_mps2`, allowed range (0, 9.81) m/s²"
+                        "mode \"rig\" always has Earth gravity, {EARTH_GRAVITY_MPS2} m/s², on every \
+                         link, so `gravity_mps2` = {gravity} contradicts it; set \
+                         `target_gravity_mps2`, allowed range (0, {EARTH_GRAVITY_MPS2}) m/s²"
                     ));
                 }
                 match file.target_gravity_mps2 {
                     Some(target_gravity_mps2) => Ok(Environment::Rig {
                         target_gravity_mps2,
                     }),
-                    None => Err("mode \"rig\" needs `target_gravity_mps2`, \
-                                 allowed range (0, 9.81) m/s²"
-                        .to_owned()),
+                    None => Err(format!(
+                        "mode \"rig\" needs `target_gravity_mps2`, \
+                         allowed range (0, {EARTH_GRAVITY_MPS2}) m/s²"
+                    )),
                 }
             }
         }

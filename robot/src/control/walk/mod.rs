@@ -42,8 +42,9 @@ use ik::Leg;
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-/// Earth's gravity (m/s²), the reference of the gravity adaptation.
-pub const EARTH_GRAVITY_MPS2: f64 = 9.81;
+/// Earth's gravity (m/s²), the reference of the gravity adaptation (the crate's
+/// one definition).
+pub use crate::constants::EARTH_GRAVITY_MPS2;
 
 /// Parameters of the walking controller.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
