@@ -23,7 +23,7 @@ use std::path::PathBuf;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::scenario::{Articulation, Scenario};
+use crate::scenario::Scenario;
 use crate::sim::metrics::WallTimeSplit;
 use crate::sim::{self, RecordTarget, RunOptions, SimError, Summary};
 
@@ -254,7 +254,7 @@ pub fn bench(
         scenario: scenario.name.clone(),
         controller: summary.controller,
         dt_s: scenario.sim.dt_s,
-        articulation: articulation_name(scenario.sim.articulation).to_owned(),
+        articulation: scenario.sim.articulation.name().to_owned(),
         solver_substeps: scenario.sim.solver_substeps,
         repeat,
         recording_overhead: 1.0 - recorded.real_time_factor / plain.real_time_factor,
@@ -264,13 +264,5 @@ pub fn bench(
 }
 
 /// The scenario-file spelling of an articulation.
-fn articulation_name(a: Articulation) -> &'static str {
-    match a {
-        Articulation::Reduced => "reduced",
-        Articulation::Impulse => "impulse",
-        Articulation::Multibody => "multibody",
-    }
-}
-
 /// Simulated seconds of the untimed warm-up run (at most the run's own length).
 const WARM_UP_S: f64 = 2.0;

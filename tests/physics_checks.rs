@@ -289,7 +289,7 @@ fn statics_switches_move_effective_gravity_as_predicted() {
     };
     let (g_on, g_off) = (g(&on_run), g(&off_run));
     eprintln!(
-        "legs: g_eff {g_on} vs {g_off}; winding {} W vs {} W",
+        "legs: g_eff {g_on} vs {g_off}; winding {:?} W vs {:?} W",
         on_run.summary.mean_winding_power_w, off_run.summary.mean_winding_power_w
     );
     // The only static change: the rope's share carries the shortfall of the

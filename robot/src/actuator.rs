@@ -4,13 +4,15 @@
 //! - [`ActuatorModel::Explicit`]: τ = clamp(kp(q* − q) − kd·q̇ + τ_ff, ±τ_max) is
 //!   evaluated on the state at the start of the step and applied as a joint torque
 //!   for the whole step. Reported torque: exactly the applied torque.
-//! - [`ActuatorModel::Implicit`]: the same law is solved inside rapier's constraint
-//!   solver by a force-based joint motor (target q* + τ_ff/kp, stiffness kp,
-//!   damping kd, max force τ_max), i.e. on the end-of-step state, stable at larger
-//!   steps. Reported torque: impulse joints: −λ·n/dt from the motor impulse λ of
-//!   the last of the n substeps (the torque the joint received then; standing:
-//!   0.15 % of the largest torque); multibody (no motor impulse written back): the
-//!   same law evaluated on the end-of-step state (standing: 0.1 %). See docs.
+//! - [`ActuatorModel::Implicit`]: the same law solved inside the engine's step on
+//!   the end-of-step state, as a spring-damper with target q* + τ_ff/kp,
+//!   stiffness kp, damping kd, bounded by τ_max ([`implicit_target_and_force`]);
+//!   stable at larger steps. The reduced engine solves it with the dynamics and
+//!   reports it exactly; rapier solves it as a force-based joint motor. Reported
+//!   torque on rapier: impulse joints: −λ·n/dt from the motor impulse λ of the
+//!   last of the n substeps (the torque the joint received then; standing: 0.15 %
+//!   of the largest torque); multibody (no motor impulse written back): the same
+//!   law evaluated on the end-of-step state (standing: 0.1 %). See docs.
 //!
 //! In both, joint friction τ_f = −(τ_c·sat(q̇/ω_c) + b·q̇) is applied explicitly
 //! (ω_c the Coulomb smoothing velocity) and armature is added to the joint inertia.
@@ -43,34 +45,45 @@ pub enum ActuatorError {
     },
 }
 
-/// Which actuator model.
+/// How a joint target becomes a torque. Serde names `explicit` (the default) and
+/// `implicit`; the scenario's `controller.actuator` is this enum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ActuatorModel {
-    /// Torque computed and applied at the physics rate.
+    /// The PD torque τ = kp (q* − q) − kd q̇ + τ_ff is computed from the state at
+    /// the start of the step and applied as a torque for the whole step, as a
+    /// motor driver does. The default: the torque reported is exactly the torque
+    /// applied.
     #[default]
     Explicit,
-    /// PD solved in the constraint solver (joint motors).
+    /// The PD law is part of the physics step (solved on the end-of-step state:
+    /// the reduced engine's implicit spring-damper, rapier's joint motor), so it
+    /// stays stable at high gains. With rapier's impulse joints the stance does
+    /// not come fully to rest (docs/robot-models.md).
     Implicit,
 }
 
 /// Actuator parameters, the same for every actuated joint (effort limits come
-/// from the model's joint limits).
+/// from the model's joint limits). The default belongs to no robot: ideal joints
+/// (no armature, no friction) without PD gains (kp = kd = 0: the command's
+/// per-joint gains, or a scenario's `[controller]` gains, set them), the paper's
+/// policy rate and action scale. A robot supplies its own values, as the
+/// built-in one does with `magnecko::actuator_params()`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActuatorParams {
     /// Explicit or implicit (default explicit: its reported torque is exact and it
     /// passes the standing-torque fidelity test; implicit is for larger steps).
     pub model: ActuatorModel,
-    /// PD stiffness kp (N m/rad), default 25 (*estimate*, `magnecko`); ≥ 0.
+    /// PD stiffness kp (N m/rad), default 0 (no gain); ≥ 0.
     pub kp_nm_per_rad: f64,
-    /// PD damping kd (N m s/rad), default 0.6 (*estimate*); ≥ 0.
+    /// PD damping kd (N m s/rad), default 0 (no gain); ≥ 0.
     pub kd_nms_per_rad: f64,
-    /// Armature, reflected rotor inertia (kg m²), default 0.00486 (*estimate*: 6e-5 · G²); ≥ 0.
+    /// Armature, reflected rotor inertia (kg m²), default 0 (none); ≥ 0.
     pub armature_kgm2: f64,
-    /// Coulomb joint friction τ_c (N m), default 0.1 (*estimate*); ≥ 0.
+    /// Coulomb joint friction τ_c (N m), default 0 (none); ≥ 0.
     pub coulomb_friction_nm: f64,
-    /// Viscous joint friction b (N m s/rad), default 0.02 (*estimate*); ≥ 0.
+    /// Viscous joint friction b (N m s/rad), default 0 (none); ≥ 0.
     pub viscous_friction_nms_per_rad: f64,
     /// Velocity at which Coulomb friction saturates (rad/s), default 0.1
     /// (keeps the explicit friction stable at dt = 2 ms); > 0.
@@ -85,11 +98,11 @@ impl Default for ActuatorParams {
     fn default() -> Self {
         Self {
             model: ActuatorModel::Explicit,
-            kp_nm_per_rad: crate::magnecko::KP_NM_PER_RAD,
-            kd_nms_per_rad: crate::magnecko::KD_NMS_PER_RAD,
-            armature_kgm2: crate::magnecko::ARMATURE_KGM2,
-            coulomb_friction_nm: crate::magnecko::COULOMB_FRICTION_NM,
-            viscous_friction_nms_per_rad: crate::magnecko::VISCOUS_FRICTION_NMS_PER_RAD,
+            kp_nm_per_rad: 0.0,
+            kd_nms_per_rad: 0.0,
+            armature_kgm2: 0.0,
+            coulomb_friction_nm: 0.0,
+            viscous_friction_nms_per_rad: 0.0,
             coulomb_smoothing_radps: 0.1,
             policy_rate_hz: 50.0,
             action_scale: 0.3,
@@ -296,7 +309,11 @@ mod tests {
         assert!(friction_torque_nm(2.0, 0.1, 0.02, 0.1) < 0.0);
         assert_eq!(friction_torque_nm(2.0, 0.1, 0.02, 0.1), -(0.1 + 0.04));
         assert_eq!(friction_torque_nm(0.0, 0.1, 0.02, 0.1), 0.0);
-        let p = ActuatorParams::default();
+        let p = ActuatorParams {
+            kp_nm_per_rad: 25.0,
+            kd_nms_per_rad: 0.6,
+            ..ActuatorParams::default()
+        };
         assert_eq!(p.action_to_target(&[1.0], &[0.2]).unwrap(), vec![0.5]);
         let c = JointCommand::new(vec![0.0; 2], vec![0.0; 2]);
         assert_eq!(c.gains(1, &p), (p.kp_nm_per_rad, p.kd_nms_per_rad));

@@ -12,7 +12,7 @@ use crate::articulation::{RobotWorld, WorldError, WorldParams};
 use crate::model::{
     CollisionShape, Frame, Geometry, Joint, JointKind, JointLimits, Link, RobotModel,
 };
-use crate::power::PowerParams;
+use crate::power::{MotorParams, PowerParams};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
@@ -277,7 +277,9 @@ pub fn model() -> RobotModel {
     m
 }
 
-/// The Magnecko actuator parameters (estimates above), explicit PD.
+/// The Magnecko actuator parameters (estimates above), explicit PD; the
+/// Coulomb smoothing velocity, policy rate and action scale are the generic
+/// defaults (numerical and the paper's MDP, no robot's).
 pub fn actuator_params() -> ActuatorParams {
     ActuatorParams {
         model: ActuatorModel::Explicit,
@@ -315,12 +317,14 @@ pub fn standing_world(params: WorldParams) -> Result<RobotWorld, WorldError> {
     RobotWorld::new(&m, params, start, &m.default_q)
 }
 
-/// The Magnecko power-model parameters (η_recup = 0: paper).
+/// The Magnecko power-model parameters (η_recup = 0: paper) with its motors.
 pub fn power_params() -> PowerParams {
     PowerParams {
         eta_recup: 0.0,
-        gear_ratio: GEAR_RATIO,
-        torque_constant_nm_per_a: TORQUE_CONSTANT_NM_PER_A,
-        winding_resistance_ohm: WINDING_RESISTANCE_OHM,
+        motor: Some(MotorParams {
+            gear_ratio: GEAR_RATIO,
+            torque_constant_nm_per_a: TORQUE_CONSTANT_NM_PER_A,
+            winding_resistance_ohm: WINDING_RESISTANCE_OHM,
+        }),
     }
 }

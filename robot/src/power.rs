@@ -4,7 +4,10 @@
 //! Per joint (paper, energy penalty):
 //! `P_joint = max(τ·q̇, 0) − min(η_recup·τ·q̇, 0)` (mechanical power drawn; with
 //! η_recup = 0 regenerated power is lost, with η_recup = 1 it is fully returned),
-//! `P_winding = (τ / (G·k_t))² · R` (copper loss of the motor current).
+//! `P_winding = (τ / (G·k_t))² · R` (copper loss of the motor current), computed
+//! only when the robot's motors are configured ([`MotorParams`]); without them the
+//! winding loss is reported as not configured (`None`), never computed from
+//! another robot's motors.
 
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -25,24 +28,32 @@ pub enum PowerError {
     },
 }
 
-/// Power-model parameters.
+/// The motor behind each joint's gearbox, for the winding (copper) loss. No
+/// default: these are a robot's own values (the built-in robot's are
+/// `magnecko::power_params()`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PowerParams {
-    /// Recuperation efficiency η_recup (-), default 0 (paper: Magnecko cannot recuperate); range [0, 1].
-    pub eta_recup: f64,
-    /// Gear ratio G (-), default 9 (*estimate*, see `magnecko`); > 0.
+#[serde(deny_unknown_fields)]
+pub struct MotorParams {
+    /// Gear ratio G (-); > 0.
     pub gear_ratio: f64,
-    /// Motor torque constant k_t (N m/A), default 0.1 (*estimate*); > 0.
+    /// Motor torque constant k_t (N m/A, motor side); > 0.
     pub torque_constant_nm_per_a: f64,
-    /// Winding resistance R (Ω), default 0.15 (*estimate*); ≥ 0.
+    /// Winding resistance R (Ω); ≥ 0.
     pub winding_resistance_ohm: f64,
 }
 
-impl Default for PowerParams {
-    fn default() -> Self {
-        crate::magnecko::power_params()
-    }
+/// Power-model parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PowerParams {
+    /// Recuperation efficiency η_recup (-), default 0 (no recuperation assumed;
+    /// the paper's Magnecko cannot recuperate); range [0, 1].
+    pub eta_recup: f64,
+    /// The joints' motors. `None` (the default): not configured, so the winding
+    /// loss is reported as not configured rather than computed from another
+    /// robot's motors.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motor: Option<MotorParams>,
 }
 
 impl PowerParams {
@@ -65,17 +76,25 @@ impl PowerParams {
             (0.0..=1.0).contains(&self.eta_recup),
             "[0, 1]",
         )?;
-        check("gear_ratio", self.gear_ratio, self.gear_ratio > 0.0, "> 0")?;
+        let Some(motor) = self.motor else {
+            return Ok(());
+        };
         check(
-            "torque_constant_nm_per_a",
-            self.torque_constant_nm_per_a,
-            self.torque_constant_nm_per_a > 0.0,
+            "motor.gear_ratio",
+            motor.gear_ratio,
+            motor.gear_ratio > 0.0,
             "> 0",
         )?;
         check(
-            "winding_resistance_ohm",
-            self.winding_resistance_ohm,
-            self.winding_resistance_ohm >= 0.0,
+            "motor.torque_constant_nm_per_a",
+            motor.torque_constant_nm_per_a,
+            motor.torque_constant_nm_per_a > 0.0,
+            "> 0",
+        )?;
+        check(
+            "motor.winding_resistance_ohm",
+            motor.winding_resistance_ohm,
+            motor.winding_resistance_ohm >= 0.0,
             ">= 0",
         )
     }
@@ -88,35 +107,78 @@ pub fn joint_mechanical_power_w(tau_nm: f64, qdot_radps: f64, eta_recup: f64) ->
 }
 
 /// Winding (copper) loss (W): `(τ / (G k_t))² R` (paper).
-pub fn winding_loss_w(tau_nm: f64, params: &PowerParams) -> f64 {
-    let i_a = tau_nm / (params.gear_ratio * params.torque_constant_nm_per_a);
-    i_a * i_a * params.winding_resistance_ohm
+pub fn winding_loss_w(tau_nm: f64, motor: &MotorParams) -> f64 {
+    let i_a = tau_nm / (motor.gear_ratio * motor.torque_constant_nm_per_a);
+    i_a * i_a * motor.winding_resistance_ohm
 }
 
-/// Power of one step, summed over the joints.
+/// Power of one step (or the mean over some steps), summed over the joints.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct PowerSample {
     /// Σ mechanical joint power (W).
     pub mechanical_w: f64,
-    /// Σ winding loss (W).
-    pub winding_w: f64,
+    /// Σ winding loss (W); `None` when no motor is configured.
+    pub winding_w: Option<f64>,
 }
 
 impl PowerSample {
-    /// Mechanical + winding (W).
-    pub fn total_w(&self) -> f64 {
-        self.mechanical_w + self.winding_w
+    /// No power yet: zero mechanical power, and zero winding loss when `motor`
+    /// is configured (else none).
+    pub fn zero(params: &PowerParams) -> Self {
+        Self {
+            mechanical_w: 0.0,
+            winding_w: params.motor.map(|_| 0.0),
+        }
+    }
+
+    /// Mechanical + winding (W); `None` when the winding loss is not configured.
+    pub fn total_w(&self) -> Option<f64> {
+        self.winding_w.map(|w| self.mechanical_w + w)
+    }
+
+    /// Add `other` term by term (a winding loss stays not configured if either
+    /// is).
+    pub fn add(&mut self, other: &PowerSample) {
+        self.mechanical_w += other.mechanical_w;
+        self.winding_w = self.winding_w.zip(other.winding_w).map(|(a, b)| a + b);
+    }
+
+    /// `other` times `dt_s` added term by term (energy from power).
+    pub fn add_scaled(&mut self, other: &PowerSample, dt_s: f64) {
+        self.mechanical_w += other.mechanical_w * dt_s;
+        self.winding_w = self
+            .winding_w
+            .zip(other.winding_w)
+            .map(|(a, b)| a + b * dt_s);
+    }
+
+    /// Each term divided by `d`.
+    pub fn divided_by(&self, d: f64) -> PowerSample {
+        PowerSample {
+            mechanical_w: self.mechanical_w / d,
+            winding_w: self.winding_w.map(|w| w / d),
+        }
     }
 }
 
-/// Per-step power summed over joints (torques and velocities in model joint order).
+/// Per-step power summed over joints (torques and velocities in model joint
+/// order); the winding loss only when a motor is configured.
 pub fn power_sample(tau_nm: &[f64], qdot_radps: &[f64], params: &PowerParams) -> PowerSample {
-    let mut s = PowerSample::default();
+    let mut mechanical_w = 0.0;
     for (t, v) in tau_nm.iter().zip(qdot_radps) {
-        s.mechanical_w += joint_mechanical_power_w(*t, *v, params.eta_recup);
-        s.winding_w += winding_loss_w(*t, params);
+        mechanical_w += joint_mechanical_power_w(*t, *v, params.eta_recup);
     }
-    s
+    let winding_w = params.motor.map(|motor| {
+        let mut w = 0.0;
+        for t in tau_nm {
+            w += winding_loss_w(*t, &motor);
+        }
+        w
+    });
+    PowerSample {
+        mechanical_w,
+        winding_w,
+    }
 }
 
 /// Accumulates power over time: totals, a sliding-window average and gait cycles
@@ -128,7 +190,8 @@ pub struct PowerMeter {
     window: VecDeque<(f64, PowerSample)>,
     window_sum: PowerSample,
     window_time_s: f64,
-    /// Energy since the start (J), mechanical and winding.
+    /// Energy since the start (J), mechanical and winding (`None`: not
+    /// configured).
     pub energy_j: PowerSample,
     /// Time since the start (s).
     pub time_s: f64,
@@ -152,9 +215,9 @@ impl PowerMeter {
             params,
             window_s,
             window: VecDeque::new(),
-            window_sum: PowerSample::default(),
+            window_sum: PowerSample::zero(&params),
             window_time_s: 0.0,
-            energy_j: PowerSample::default(),
+            energy_j: PowerSample::zero(&params),
             time_s: 0.0,
             touchdowns: vec![0; num_feet],
             last_contact: vec![true; num_feet],
@@ -171,19 +234,16 @@ impl PowerMeter {
         feet_in_contact: &[bool],
     ) -> PowerSample {
         let s = power_sample(tau_nm, qdot_radps, &self.params);
-        self.energy_j.mechanical_w += s.mechanical_w * dt_s;
-        self.energy_j.winding_w += s.winding_w * dt_s;
+        self.energy_j.add_scaled(&s, dt_s);
         self.time_s += dt_s;
         self.window.push_back((dt_s, s));
-        self.window_sum.mechanical_w += s.mechanical_w * dt_s;
-        self.window_sum.winding_w += s.winding_w * dt_s;
+        self.window_sum.add_scaled(&s, dt_s);
         self.window_time_s += dt_s;
         while self.window_time_s > self.window_s + 1e-12 {
             let Some((d, old)) = self.window.pop_front() else {
                 break;
             };
-            self.window_sum.mechanical_w -= old.mechanical_w * d;
-            self.window_sum.winding_w -= old.winding_w * d;
+            self.window_sum.add_scaled(&old, -d);
             self.window_time_s -= d;
         }
         for (i, &c) in feet_in_contact
@@ -202,23 +262,17 @@ impl PowerMeter {
     /// Average power over the last window (W).
     pub fn window_average(&self) -> PowerSample {
         if self.window_time_s <= 0.0 {
-            return PowerSample::default();
+            return PowerSample::zero(&self.params);
         }
-        PowerSample {
-            mechanical_w: self.window_sum.mechanical_w / self.window_time_s,
-            winding_w: self.window_sum.winding_w / self.window_time_s,
-        }
+        self.window_sum.divided_by(self.window_time_s)
     }
 
     /// Average power since the start (W).
     pub fn average(&self) -> PowerSample {
         if self.time_s <= 0.0 {
-            return PowerSample::default();
+            return PowerSample::zero(&self.params);
         }
-        PowerSample {
-            mechanical_w: self.energy_j.mechanical_w / self.time_s,
-            winding_w: self.energy_j.winding_w / self.time_s,
-        }
+        self.energy_j.divided_by(self.time_s)
     }
 
     /// Gait cycles: the mean number of touch-downs per foot.
@@ -238,9 +292,11 @@ mod tests {
     fn params(eta: f64) -> PowerParams {
         PowerParams {
             eta_recup: eta,
-            gear_ratio: 10.0,
-            torque_constant_nm_per_a: 0.1,
-            winding_resistance_ohm: 0.5,
+            motor: Some(MotorParams {
+                gear_ratio: 10.0,
+                torque_constant_nm_per_a: 0.1,
+                winding_resistance_ohm: 0.5,
+            }),
         }
     }
 
@@ -252,10 +308,28 @@ mod tests {
         // winding: (2/1)²·0.5 = 2 W, (4/1)²·0.5 = 8 W
         let s0 = power_sample(&tau, &qd, &params(0.0));
         assert_relative_eq!(s0.mechanical_w, 6.0, epsilon = 1e-12); // braking power lost: counts 0
-        assert_relative_eq!(s0.winding_w, 10.0, epsilon = 1e-12);
+        assert_relative_eq!(s0.winding_w.unwrap(), 10.0, epsilon = 1e-12);
         let s1 = power_sample(&tau, &qd, &params(1.0));
         assert_relative_eq!(s1.mechanical_w, 12.0, epsilon = 1e-12); // 6 − min(−6, 0) = 6 + 6
-        assert_relative_eq!(s1.total_w(), 22.0, epsilon = 1e-12);
+        assert_relative_eq!(s1.total_w().unwrap(), 22.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn without_motors_the_winding_loss_is_not_configured() {
+        let p = PowerParams::default();
+        assert_eq!(p.motor, None);
+        let s = power_sample(&[2.0, -4.0], &[3.0, 1.5], &p);
+        assert_relative_eq!(s.mechanical_w, 6.0, epsilon = 1e-12);
+        assert_eq!(s.winding_w, None);
+        assert_eq!(s.total_w(), None);
+        let mut m = PowerMeter::new(p, 1.0, 1).unwrap();
+        m.record(0.01, &[1.0], &[1.0], &[true]);
+        assert_eq!(m.average().winding_w, None);
+        assert_relative_eq!(m.average().mechanical_w, 1.0, epsilon = 1e-12);
+        assert_eq!(
+            serde_json::to_string(&s).unwrap(),
+            r#"{"mechanical_w":6.0,"winding_w":null}"#
+        );
     }
 
     #[test]
@@ -267,7 +341,7 @@ mod tests {
             m.record(0.01, &[1.0], &[1.0], &[c]);
         }
         assert_relative_eq!(m.window_average().mechanical_w, 1.0, epsilon = 1e-9);
-        assert_relative_eq!(m.average().winding_w, 0.5, epsilon = 1e-9);
+        assert_relative_eq!(m.average().winding_w.unwrap(), 0.5, epsilon = 1e-9);
         assert_eq!(m.touchdowns[0], 1); // touch-down at k=100 (start counts as in contact)
         assert!(PowerMeter::new(params(2.0), 1.0, 1).is_err());
     }

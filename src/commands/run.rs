@@ -58,12 +58,18 @@ pub fn summary_table(s: &Summary) -> String {
         ),
         (
             "mean power",
-            format!(
-                "{} (joint {}, winding {})",
-                with_unit(F::MeanPowerW, s.mean_power_w, 2),
-                with_unit(F::MeanJointPowerW, s.mean_joint_power_w, 2),
-                with_unit(F::MeanWindingPowerW, s.mean_winding_power_w, 2)
-            ),
+            match (s.mean_power_w, s.mean_winding_power_w) {
+                (Some(total), Some(winding)) => format!(
+                    "{} (joint {}, winding {})",
+                    with_unit(F::MeanPowerW, total, 2),
+                    with_unit(F::MeanJointPowerW, s.mean_joint_power_w, 2),
+                    with_unit(F::MeanWindingPowerW, winding, 2)
+                ),
+                _ => format!(
+                    "joint {}; winding loss not configured (no motor data), so no total",
+                    with_unit(F::MeanJointPowerW, s.mean_joint_power_w, 2)
+                ),
+            },
         ),
         (
             "velocity error",

@@ -207,8 +207,10 @@ pub fn reward_sums(
             }
         }
         terms[RewardTerm::PowerJoint as usize] = POWER_WEIGHT_EARTH * alpha * rec.joint_power_w;
+        // not configured (no motor data): the term, and the totals that
+        // include it, are not computable
         terms[RewardTerm::PowerWinding as usize] =
-            POWER_WEIGHT_EARTH * alpha * alpha * rec.winding_power_w;
+            POWER_WEIGHT_EARTH * alpha * alpha * rec.winding_power_w.unwrap_or(f64::NAN);
         let e_vx = rec.command[0] - rec.actual[0];
         let e_vy = rec.command[1] - rec.actual[1];
         let e_yaw = rec.command[2] - rec.actual[2];

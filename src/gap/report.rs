@@ -317,7 +317,7 @@ pub const PANELS: &[Panel] = &[
         |r| Some(r.actual[0]),
     ),
     ("power.png", "Power (joint + winding)", "P [W]", |r| {
-        Some(r.power_w())
+        r.power_w()
     }),
     ("base-pitch.png", "Base pitch", "pitch [rad]", |r| {
         Some(r.base_rpy_rad[1])

@@ -22,20 +22,9 @@ pub enum ControllerKind {
     Policy,
 }
 
-/// How a joint target becomes a torque.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ActuatorMode {
-    /// The PD law is part of the physics step (a rapier joint motor), so it
-    /// stays stable at high gains. With impulse joints its stance does not
-    /// come fully to rest (docs/robot-models.md).
-    Implicit,
-    /// The PD torque τ = kp (q* − q) − kd q̇ is computed from the state at the
-    /// start of the step and applied as a torque, as a motor driver does. The
-    /// default: the torque reported is exactly the torque applied.
-    #[default]
-    Explicit,
-}
+/// How a joint target becomes a torque: the robot crate's actuator model,
+/// used as it is (`explicit`, the default, or `implicit`).
+pub use robot::actuator::ActuatorModel;
 
 /// `[controller.policy]`: a learned policy, as the robot crate declares it
 /// (ONNX path, observation layout, joint order, action scale and offset, PD
@@ -59,7 +48,7 @@ pub struct ControllerParams {
     /// MDP). Allowed range (0, 2].
     pub action_scale: f64,
     /// How the PD law is applied. Default `explicit`.
-    pub actuator: ActuatorMode,
+    pub actuator: ActuatorModel,
     /// PD stiffness of every joint, N·m/rad. Default 30 (*estimate*: the
     /// paper does not give its gains; 30 N·m/rad holds a 15.65 kg quadruped
     /// with 0.5 m legs at Earth gravity within about 0.1 rad). Allowed range
@@ -82,7 +71,7 @@ impl Default for ControllerParams {
             kind: ControllerKind::Walk,
             policy_rate_hz: 50.0,
             action_scale: 0.3,
-            actuator: ActuatorMode::Explicit,
+            actuator: ActuatorModel::Explicit,
             kp_nm_per_rad: 30.0,
             kd_nms_per_rad: 1.0,
             leg_gravity_compensation: true,
@@ -126,7 +115,7 @@ impl ControllerParams {
         );
         // Only meaningful once both the rate and the step are in range; an
         // out-of-range step is reported by `[sim]` alone.
-        let dt_valid = (super::sim::MIN_DT_S..=super::sim::MAX_DT_S).contains(&dt_s);
+        let dt_valid = robot::WorldParams::DT_S.contains(dt_s);
         if self.policy_rate_hz > 0.0
             && self.policy_rate_hz <= MAX_POLICY_RATE_HZ
             && dt_valid

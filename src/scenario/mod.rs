@@ -34,12 +34,12 @@ use serde::{Deserialize, Serialize};
 
 pub use builtin::{BUILTIN_SCENARIOS, DEFAULT_SCENARIO};
 pub use command::{BaseCommand, CommandEntry, CommandParams};
-pub use controller::{ActuatorMode, ControllerKind, ControllerParams, PolicyParams};
+pub use controller::{ActuatorModel, ControllerKind, ControllerParams, PolicyParams};
 pub use environment::{EARTH_GRAVITY_MPS2, Environment, MOON_GRAVITY_MPS2};
 pub use error::{FieldError, FieldErrors, Location, ScenarioError, Violation};
 pub use output::OutputParams;
 pub use robot::{Ballast, BuiltinRobot, RobotModel, RobotParams};
-pub use sim::{Articulation, SimParams};
+pub use sim::{ArticulationKind, SimParams};
 
 use loader::{FieldPath, Source};
 use validate::Checker;

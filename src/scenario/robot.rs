@@ -86,6 +86,11 @@ pub struct RobotParams {
     /// [0, 0, 0]; each component in [−2, 2]. The paper moved it to the new
     /// centre of mass after removing the battery.
     pub attachment_offset_m: [f64; 3],
+    /// `[robot.contact]`: the feet's friction on the floor and the reduced
+    /// engine's contact and joint-limit solver settings, the robot crate's
+    /// `ContactParams` as it is. Every field defaults to the robot crate's
+    /// default; each range is `ContactParams`'s constant for it.
+    pub contact: robot::ContactParams,
 }
 
 /// Name of the base link in every model, the default attachment link.
@@ -102,6 +107,7 @@ impl Default for RobotParams {
             initial_base_height_m: None,
             attachment_link: BASE_LINK.to_owned(),
             attachment_offset_m: [0.0; 3],
+            contact: robot::ContactParams::default(),
         }
     }
 }
@@ -201,6 +207,9 @@ impl RobotParams {
         }
         c.non_blank("robot.attachment_link", &self.attachment_link);
         check_offset(c, "robot.attachment_offset_m", self.attachment_offset_m);
+        for (name, value, range) in self.contact.ranges() {
+            c.range(&format!("robot.{name}"), value, &range);
+        }
     }
 }
 
@@ -266,6 +275,39 @@ mod tests {
                 "robot.ballast[0].link",
                 "robot.ballast[0].offset_m[2]",
                 "robot.ballast[0].mass_kg",
+            ]
+        );
+    }
+
+    #[test]
+    fn contact_fields_are_checked_against_the_robot_crates_ranges() {
+        let robot = RobotParams {
+            contact: robot::ContactParams {
+                erp: 0.0,
+                max_iterations: 0,
+                friction: 0.3,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let mut c = Checker::default();
+        robot.check(&mut c);
+        let got: Vec<(&str, &str)> = c
+            .violations
+            .iter()
+            .map(|v| (v.field.as_str(), v.message.as_str()))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                (
+                    "robot.contact.erp",
+                    "value 0 is out of range; allowed range (0, 1]"
+                ),
+                (
+                    "robot.contact.max_iterations",
+                    "value 0 is out of range; allowed range [1, 1000]"
+                ),
             ]
         );
     }

@@ -4,50 +4,31 @@ use serde::{Deserialize, Serialize};
 
 use super::validate::Checker;
 
-/// Smallest physics step accepted, s.
-pub const MIN_DT_S: f64 = 1e-4;
-/// Largest physics step accepted, s: beyond it contact and the PD loop lose
-/// stability for a robot of Magnecko's size.
-pub const MAX_DT_S: f64 = 0.01;
-/// Largest physics step accepted in mode `rig`, s. The rig solves the rope,
-/// the coils and the guide friction together with the robot's effective mass
-/// at the tie point, but takes the robot's own acceleration (everything but
-/// the rope) from the step before; the friction's steep slope (μφT/v_s ≈ 4 kN·s/m)
-/// locks the rope end, so that lag feeds back through the robot's joints, and
-/// at 10 ms it rings in a period-2 cycle (measured ±10.8 N on the hanging
-/// Magnecko; still at 8 ms; docs/simulation.md).
-pub const MAX_RIG_DT_S: f64 = 0.008;
-/// Most solver substeps or stabilisation passes accepted per step.
-pub const MAX_SOLVER_PASSES: usize = 16;
+/// The joint model: the robot crate's engine enum, used as it is. Serde names
+/// `reduced` (default), `impulse` (`impulse_joints` accepted, deprecated) and
+/// `multibody`.
+pub use robot::ArticulationKind;
+use robot::{ParamRange, WorldParams};
+
+/// Physics steps accepted in mode `rig`: [0.0001, 0.008] s, the robot crate's
+/// `WorldParams::DT_S` with a lower top. The rig solves the rope, the coils and
+/// the guide friction together with the robot's effective mass at the tie
+/// point, but takes the robot's own acceleration (everything but the rope) from
+/// the step before; the friction's steep slope (μφT/v_s ≈ 4 kN·s/m) locks the
+/// rope end, so that lag feeds back through the robot's joints, and at 10 ms it
+/// rings in a period-2 cycle (measured ±10.8 N on the hanging Magnecko; still
+/// at 8 ms; docs/simulation.md).
+pub const RIG_DT_S: ParamRange = ParamRange::closed(WorldParams::DT_S.min, 0.008, "s");
+
 /// Longest run accepted, s.
 pub const MAX_DURATION_S: f64 = 600.0;
-
-/// How the robot's joints are simulated in rapier.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Articulation {
-    /// A reduced-coordinate multibody: joints hold exactly. About 4x slower
-    /// than impulse joints (docs/robot-models.md).
-    Multibody,
-    /// Rigid bodies tied by rapier's impulse joints: joints are constraints
-    /// solved with the contacts, and may drift slightly. It passes the same
-    /// standing-torque fidelity tests as the multibody (within 1 %) at about 4x
-    /// its speed (docs/robot-models.md).
-    Impulse,
-    /// offload-twin's own reduced-coordinate engine (`robot::reduced`), the
-    /// default: joints exact, one sparse mass-matrix factorisation per step,
-    /// floor contacts and joint limits by projected Gauss–Seidel; about 4x the
-    /// speed of `impulse` (docs/simulation.md). Not rapier; `solver_substeps` and
-    /// `stabilization_iterations` do not apply to it.
-    #[default]
-    Reduced,
-}
 
 /// `[sim]`: stepping of the run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimParams {
-    /// Physics step, s. Default 0.002; allowed range [0.0001, 0.01].
+    /// Physics step, s. Default 0.002; allowed range `robot::WorldParams::DT_S`,
+    /// [0.0001, 0.01] s.
     pub dt_s: f64,
     /// Length of the run, s. Default 15 (paper, Results: 15 s experiments);
     /// allowed range (0, 600].
@@ -56,13 +37,15 @@ pub struct SimParams {
     /// Default 0. The same scenario and seed give the same run.
     pub seed: u64,
     /// Joint model. Default `reduced`.
-    pub articulation: Articulation,
+    pub articulation: ArticulationKind,
     /// rapier substeps per physics step (its `num_solver_iterations`: each is one
-    /// TGS-soft substep of `dt_s / n`). Default 4 (rapier's default); 1..=16.
+    /// TGS-soft substep of `dt_s / n`). Default 4 (rapier's default); allowed
+    /// range `robot::WorldParams::SOLVER_ITERATIONS`, [1, 16].
     pub solver_substeps: usize,
     /// Extra unbiased (stabilisation) passes per substep, in which rapier solves
-    /// contact friction. Default 2; 0..=16 (docs/robot-models.md: 1 lets a
-    /// multibody's stance creep).
+    /// contact friction. Default 2; allowed range
+    /// `robot::WorldParams::STABILIZATION_ITERATIONS`, [0, 16]
+    /// (docs/robot-models.md: 1 lets a multibody's stance creep).
     pub stabilization_iterations: usize,
 }
 
@@ -72,7 +55,7 @@ impl Default for SimParams {
             dt_s: 0.002,
             duration_s: 15.0,
             seed: 0,
-            articulation: Articulation::Reduced,
+            articulation: ArticulationKind::Reduced,
             solver_substeps: 4,
             stabilization_iterations: 2,
         }
@@ -86,34 +69,29 @@ impl SimParams {
     }
 
     pub(crate) fn check(&self, c: &mut Checker, rig: bool) {
-        c.closed("sim.dt_s", self.dt_s, MIN_DT_S, MAX_DT_S, "s");
-        if rig && self.dt_s > MAX_RIG_DT_S && self.dt_s <= MAX_DT_S {
+        c.range("sim.dt_s", self.dt_s, &WorldParams::DT_S);
+        if rig && WorldParams::DT_S.contains(self.dt_s) && !RIG_DT_S.contains(self.dt_s) {
             c.push(
                 "sim.dt_s",
                 format!(
-                    "value {} is out of range in mode `rig`; allowed range [{MIN_DT_S}, {MAX_RIG_DT_S}] s \
+                    "value {} is out of range in mode `rig`; allowed range {RIG_DT_S} \
                      (above {} ms the rope's guide friction, solved with the robot's effective mass but \
                      the robot's own acceleration one step old, rings in a period-2 cycle: docs/simulation.md)",
                     self.dt_s,
-                    MAX_RIG_DT_S * 1e3
+                    RIG_DT_S.max * 1e3
                 ),
             );
         }
         c.open_closed("sim.duration_s", self.duration_s, 0.0, MAX_DURATION_S, "s");
-        let max = MAX_SOLVER_PASSES as u64;
-        c.closed_int(
+        c.range(
             "sim.solver_substeps",
-            self.solver_substeps as u64,
-            1,
-            max,
-            "",
+            self.solver_substeps as f64,
+            &WorldParams::SOLVER_ITERATIONS,
         );
-        c.closed_int(
+        c.range(
             "sim.stabilization_iterations",
-            self.stabilization_iterations as u64,
-            0,
-            max,
-            "",
+            self.stabilization_iterations as f64,
+            &WorldParams::STABILIZATION_ITERATIONS,
         );
     }
 }
@@ -163,5 +141,55 @@ mod tests {
             assert_eq!(c.violations.len(), 1, "dt_s = {dt_s}");
             assert_eq!(c.violations[0].field, "sim.dt_s");
         }
+    }
+
+    #[test]
+    fn ranges_are_the_robot_crates_and_read_in_interval_notation() {
+        let mut c = Checker::default();
+        SimParams {
+            solver_substeps: 17,
+            stabilization_iterations: 17,
+            ..Default::default()
+        }
+        .check(&mut c, false);
+        let messages: Vec<&str> = c.violations.iter().map(|v| v.message.as_str()).collect();
+        assert_eq!(
+            messages,
+            [
+                "value 17 is out of range; allowed range [1, 16]",
+                "value 17 is out of range; allowed range [0, 16]"
+            ]
+        );
+        let mut c = Checker::default();
+        SimParams {
+            dt_s: 0.5,
+            ..Default::default()
+        }
+        .check(&mut c, false);
+        assert_eq!(
+            c.violations[0].message,
+            "value 0.5 is out of range; allowed range [0.0001, 0.01] s"
+        );
+        // what the scenario accepts, the robot crate accepts
+        for dt_s in [WorldParams::DT_S.min, WorldParams::DT_S.max] {
+            let params = WorldParams {
+                dt_s,
+                ..WorldParams::default()
+            };
+            assert!(params.validate().is_ok(), "dt_s = {dt_s}");
+        }
+    }
+
+    #[test]
+    fn the_deprecated_articulation_spelling_is_still_read() {
+        #[derive(serde::Deserialize)]
+        struct T {
+            a: ArticulationKind,
+        }
+        let t: T = toml::from_str("a = \"impulse_joints\"").unwrap();
+        assert_eq!(t.a, ArticulationKind::ImpulseJoints);
+        let t: T = toml::from_str("a = \"impulse\"").unwrap();
+        assert_eq!(t.a, ArticulationKind::ImpulseJoints);
+        assert_eq!(ArticulationKind::ImpulseJoints.name(), "impulse");
     }
 }

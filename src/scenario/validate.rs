@@ -66,6 +66,18 @@ impl Checker {
         }
     }
 
+    /// Check that `value` lies in `range` (a range the robot crate states once,
+    /// e.g. `robot::WorldParams::DT_S`); the message names the value and the
+    /// range in interval notation with its unit. NaN and infinities always fail.
+    pub fn range(&mut self, field: &str, value: f64, range: &robot::ParamRange) {
+        if !range.contains(value) {
+            self.push(
+                field,
+                format!("value {value} is out of range; allowed range {range}"),
+            );
+        }
+    }
+
     /// Check that an integer lies in `lo ..= hi`.
     pub fn closed_int(&mut self, field: &str, value: u64, lo: u64, hi: u64, unit: &str) {
         if !(lo..=hi).contains(&value) {

@@ -13,18 +13,19 @@ use std::sync::Arc;
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use rig::Rig;
-use robot::actuator::{ActuatorModel, ActuatorParams};
+use robot::actuator::ActuatorParams;
 use robot::control::Controller;
 use robot::control::hold::{HoldController, HoldParams};
 use robot::control::runner::{ClosedLoop, RunnerParams};
 use robot::model::{Geometry, RobotModel};
-use robot::{ArticulationKind, RobotWorld, WorldParams, magnecko};
+use robot::power::PowerParams;
+use robot::{RobotWorld, WorldParams, magnecko};
 
 use super::SimError;
 use super::switches::{self, LinkLift};
 use crate::scenario::{
-    ActuatorMode, Articulation, BuiltinRobot, ControllerKind, EARTH_GRAVITY_MPS2, Environment,
-    RobotModel as ScenarioRobot, Scenario,
+    BuiltinRobot, ControllerKind, EARTH_GRAVITY_MPS2, Environment, RobotModel as ScenarioRobot,
+    Scenario,
 };
 
 /// Height above the floor at which the lowest collision point of a robot
@@ -70,6 +71,21 @@ fn build_error(field: impl Into<String>, message: impl Into<String>) -> SimError
     SimError::Build {
         field: field.into(),
         message: message.into(),
+    }
+}
+
+/// What the robot's source supplies for its joints, as any robot's must: the
+/// built-in robot its own actuator and power values (`robot::magnecko`); a URDF
+/// robot what the URDF gives: no armature and no joint friction (its
+/// `<dynamics>` is not read), and no motor model, so the winding loss is not
+/// configured (docs/robot-models.md). The PD gains, policy rate and action
+/// scale come from `[controller]` in either case.
+pub fn robot_joint_params(scenario: &Scenario) -> (ActuatorParams, PowerParams) {
+    match scenario.robot.model() {
+        ScenarioRobot::Builtin(BuiltinRobot::Magnecko) => {
+            (magnecko::actuator_params(), magnecko::power_params())
+        }
+        ScenarioRobot::Urdf(_) => (ActuatorParams::default(), PowerParams::default()),
     }
 }
 
@@ -238,32 +254,23 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     let target_gravity_mps2 = scenario.environment.target_gravity_mps2();
     let rigged_mass_kg = model.mass_properties().total_mass_kg;
     let c = &scenario.controller;
+    let (robot_actuator, robot_power) = robot_joint_params(scenario);
     let actuator = ActuatorParams {
-        model: match c.actuator {
-            ActuatorMode::Implicit => ActuatorModel::Implicit,
-            ActuatorMode::Explicit => ActuatorModel::Explicit,
-        },
+        model: c.actuator,
         kp_nm_per_rad: c.kp_nm_per_rad,
         kd_nms_per_rad: c.kd_nms_per_rad,
         policy_rate_hz: c.policy_rate_hz,
         action_scale: c.action_scale,
-        ..if builtin {
-            magnecko::actuator_params()
-        } else {
-            ActuatorParams::default()
-        }
+        ..robot_actuator
     };
     let world_params = WorldParams {
-        articulation: match scenario.sim.articulation {
-            Articulation::Multibody => ArticulationKind::Multibody,
-            Articulation::Impulse => ArticulationKind::ImpulseJoints,
-            Articulation::Reduced => ArticulationKind::Reduced,
-        },
+        articulation: scenario.sim.articulation,
         dt_s: scenario.sim.dt_s,
         solver_iterations: scenario.sim.solver_substeps,
         stabilization_iterations: scenario.sim.stabilization_iterations,
         gravity_mps2: [0.0, 0.0, -world_gravity_mps2],
         actuator,
+        contact: scenario.robot.contact,
         ..WorldParams::default()
     };
     let height_m = match scenario.robot.initial_base_height_m {
@@ -308,11 +315,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     let runner_params = RunnerParams {
         compensation_gravity_mps2: [0.0, 0.0, -compensation_g],
         configured_gravity_mps2: target_gravity_mps2,
-        power: if builtin {
-            magnecko::power_params()
-        } else {
-            robot::power::PowerParams::default()
-        },
+        power: robot_power,
         ..RunnerParams::default()
     };
     let closed_loop = ClosedLoop::new(world, controller, runner_params).map_err(|e| match e {
@@ -336,4 +339,23 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
         target_gravity_mps2,
         required_offload_n,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn robot_contact_reaches_the_world() {
+        let overrides = [
+            "robot.contact.friction=0.3".to_owned(),
+            "robot.contact.max_iterations=7".to_owned(),
+        ];
+        let scenario = Scenario::builtin_with_overrides("magnecko-earth-walk", &overrides).unwrap();
+        let built = build_sim(&scenario).unwrap();
+        let contact = built.closed_loop.world().params().contact;
+        assert_eq!(contact.friction, 0.3);
+        assert_eq!(contact.max_iterations, 7);
+        assert_eq!(contact.erp, robot::ContactParams::default().erp);
+    }
 }

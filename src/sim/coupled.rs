@@ -219,8 +219,9 @@ pub struct StepRecord {
     pub tau_nm: Vec<f64>,
     /// Joint (mechanical) power r_Joint over the control period, W.
     pub joint_power_w: f64,
-    /// Winding loss r_Winding over the control period, W.
-    pub winding_power_w: f64,
+    /// Winding loss r_Winding over the control period, W; `None` when the
+    /// robot's motors are not configured (a URDF robot without motor data).
+    pub winding_power_w: Option<f64>,
     /// Rig state after the last physics step (mode `rig` only).
     pub rig: Option<RigSample>,
     /// Foot contacts, foot order.
@@ -234,9 +235,10 @@ pub struct StepRecord {
 }
 
 impl StepRecord {
-    /// Total power, W.
-    pub fn power_w(&self) -> f64 {
-        self.joint_power_w + self.winding_power_w
+    /// Total power r_Joint + r_Winding, W; `None` when the winding loss is not
+    /// configured.
+    pub fn power_w(&self) -> Option<f64> {
+        self.winding_power_w.map(|w| self.joint_power_w + w)
     }
 }
 

@@ -51,12 +51,14 @@ pub struct Summary {
     pub fell: bool,
     /// When it fell, s.
     pub fall_time_s: Option<f64>,
-    /// Mean total power r_Joint + r_Winding, W.
-    pub mean_power_w: f64,
+    /// Mean total power r_Joint + r_Winding, W; `null` when the winding loss is
+    /// not configured.
+    pub mean_power_w: Option<f64>,
     /// Mean joint (mechanical) power r_Joint, W.
     pub mean_joint_power_w: f64,
-    /// Mean winding loss r_Winding, W.
-    pub mean_winding_power_w: f64,
+    /// Mean winding loss r_Winding, W; `null` when the robot's motors are not
+    /// configured (docs/robot-models.md: a URDF robot has none unless given).
+    pub mean_winding_power_w: Option<f64>,
     /// Mean planar velocity error, m/s.
     pub velocity_error_mean_mps: f64,
     /// Standard deviation of the planar velocity error, m/s.
@@ -138,7 +140,7 @@ pub struct SummaryAccumulator {
     seed: u64,
     steps: u64,
     joint_power_sum_w: f64,
-    winding_power_sum_w: f64,
+    winding_power_sum_w: Option<f64>,
     velocity_error_sum: f64,
     velocity_error_sq_sum: f64,
     height_error_sum_m: f64,
@@ -163,7 +165,7 @@ impl SummaryAccumulator {
             seed: scenario.sim.seed,
             steps: 0,
             joint_power_sum_w: 0.0,
-            winding_power_sum_w: 0.0,
+            winding_power_sum_w: Some(0.0),
             velocity_error_sum: 0.0,
             velocity_error_sq_sum: 0.0,
             height_error_sum_m: 0.0,
@@ -181,7 +183,10 @@ impl SummaryAccumulator {
         self.yaw_rate_error_sum_radps += (record.actual[2] - record.command[2]).abs();
         self.steps += 1;
         self.joint_power_sum_w += record.joint_power_w;
-        self.winding_power_sum_w += record.winding_power_w;
+        self.winding_power_sum_w = self
+            .winding_power_sum_w
+            .zip(record.winding_power_w)
+            .map(|(sum, w)| sum + w);
         let e = (record.command[0] - record.actual[0]).hypot(record.command[1] - record.actual[1]);
         self.velocity_error_sum += e;
         self.velocity_error_sq_sum += e * e;
@@ -224,9 +229,11 @@ impl SummaryAccumulator {
             control_steps: self.steps,
             fell: self.fall_time_s.is_some(),
             fall_time_s: self.fall_time_s,
-            mean_power_w: (self.joint_power_sum_w + self.winding_power_sum_w) / n,
+            mean_power_w: self
+                .winding_power_sum_w
+                .map(|w| (self.joint_power_sum_w + w) / n),
             mean_joint_power_w: self.joint_power_sum_w / n,
-            mean_winding_power_w: self.winding_power_sum_w / n,
+            mean_winding_power_w: self.winding_power_sum_w.map(|w| w / n),
             velocity_error_mean_mps: mean_error,
             velocity_error_std_mps: var.sqrt(),
             base_height_error_mean_m: self.height_error_sum_m / n,

@@ -13,7 +13,8 @@
 //!   `cmd_yaw_rate_radps`, `act_vx_mps`, `act_vy_mps`, `act_yaw_rate_radps`;
 //! - per joint, by name: `q_<joint>_rad`, then `qd_<joint>_radps`, then
 //!   `tau_<joint>_nm`;
-//! - power: `joint_power_w`, `winding_power_w`, `power_w`;
+//! - power: `joint_power_w`, `winding_power_w`, `power_w` (the last two empty
+//!   when the robot's motors are not configured);
 //! - rope: `rope_tension_n`, `spring_tension_n`, `spring_extension_m`,
 //!   `spring_velocity_mps`, `rope_angle_rad`, `radial_offset_m` (r),
 //!   `radial_error_n` (F_r), `vertical_error_n` (F_z), `offload_n`;
@@ -138,8 +139,11 @@ impl TimeseriesWriter {
         r.qd_radps.iter().for_each(|&x| push(x));
         r.tau_nm.iter().for_each(|&x| push(x));
         push(r.joint_power_w);
-        push(r.winding_power_w);
-        push(r.power_w());
+        // not configured (no motor data): an empty cell
+        for x in [r.winding_power_w, r.power_w()] {
+            row.push(x.map(|x| format!("{x}")).unwrap_or_default());
+        }
+        let mut push = |x: f64| row.push(format!("{x}"));
         match &r.rig {
             Some(s) => {
                 let o = &s.output;

@@ -73,10 +73,15 @@ impl SimRecorder {
             });
             frame.gantry_position_m = Some(o.gantry_position_m.into());
         }
+        // total and winding only when the motors are configured
+        if let Some(total) = r.power_w() {
+            frame.scalars.push(("power/total_w", total));
+        }
+        frame.scalars.push(("power/joint_w", r.joint_power_w));
+        if let Some(winding) = r.winding_power_w {
+            frame.scalars.push(("power/winding_w", winding));
+        }
         frame.scalars.extend([
-            ("power/total_w", r.power_w()),
-            ("power/joint_w", r.joint_power_w),
-            ("power/winding_w", r.winding_power_w),
             ("velocity/commanded_x_mps", r.command[0]),
             ("velocity/actual_x_mps", r.actual[0]),
             ("velocity/commanded_y_mps", r.command[1]),

@@ -93,15 +93,17 @@ pub struct RunnerParams {
     pub max_base_speed_mps: f64,
     /// Divergence: base angular speed above this (rad/s) is an error. Default 100. > 0.
     pub max_base_ang_speed_radps: f64,
-    /// Power model for the per-step power sample. Default `magnecko`'s.
+    /// Power model for the per-step power sample. Default
+    /// [`PowerParams::default`]: no recuperation, motors not configured (no
+    /// winding loss); the built-in robot's is `magnecko::power_params()`.
     pub power: PowerParams,
 }
 
 impl Default for RunnerParams {
     fn default() -> Self {
         Self {
-            compensation_gravity_mps2: [0.0, 0.0, -9.81],
-            configured_gravity_mps2: 9.81,
+            compensation_gravity_mps2: [0.0, 0.0, -crate::constants::EARTH_GRAVITY_MPS2],
+            configured_gravity_mps2: crate::constants::EARTH_GRAVITY_MPS2,
             fall_height_fraction: 0.4,
             fall_tilt_rad: 1.0,
             max_base_speed_mps: 20.0,
@@ -425,7 +427,7 @@ impl ClosedLoop {
     {
         let targets = self.control().map_err(E::from)?;
         let g_comp = Vector3::from(self.params.compensation_gravity_mps2);
-        let mut power_sum = PowerSample::default();
+        let mut power_sum = PowerSample::zero(&self.params.power);
         for _ in 0..self.decimation {
             let t_now = self.world.time_s();
             hook.before_step(&mut self.world, t_now)?;
@@ -448,14 +450,9 @@ impl ClosedLoop {
                 self.world.joint_velocities_radps(),
                 &self.params.power,
             );
-            power_sum.mechanical_w += s.mechanical_w;
-            power_sum.winding_w += s.winding_w;
+            power_sum.add(&s);
         }
-        let d = self.decimation as f64;
-        let power = PowerSample {
-            mechanical_w: power_sum.mechanical_w / d,
-            winding_w: power_sum.winding_w / d,
-        };
+        let power = power_sum.divided_by(self.decimation as f64);
         self.targets = Some(targets);
         self.record(power).map_err(E::from)
     }
