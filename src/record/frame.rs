@@ -1,8 +1,8 @@
 //! Engine-independent data the simulation hands to the recorder.
 //!
 //! Everything is plain data in SI units, world frame (z up), with nalgebra types
-//! at the boundary, so the coupled simulation can fill it from rapier and the rig
-//! models without the recorder knowing either.
+//! at the boundary, so the coupled simulation can fill it from the robot's engine
+//! and the rig models without the recorder knowing either.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 

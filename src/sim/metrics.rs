@@ -119,8 +119,9 @@ impl Summary {
 /// Where the wall-clock time of a run's stepping loop went, s.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct WallTimeSplit {
-    /// Inside the robot engine's step (`reduced`: dynamics and the contact solve;
-    /// rapier's: collision detection and the constraint solver).
+    /// Inside the robot engine's step (`Engine::step`; `reduced`: dynamics and
+    /// the contact solve; rapier's: applying the drive forces, collision
+    /// detection and the constraint solver).
     pub physics_s: f64,
     /// Inside `Rig::step` (springs, rope, guide, gantry).
     pub rig_s: f64,
