@@ -358,4 +358,57 @@ mod tests {
         assert_eq!(contact.max_iterations, 7);
         assert_eq!(contact.erp, robot::ContactParams::default().erp);
     }
+
+    /// A two-link URDF robot: a 2 kg box base and a 0.3 kg leg on a revolute
+    /// joint, no `<dynamics>`.
+    const TWO_LINK_URDF: &str = r#"<robot name="two_link">
+  <link name="base">
+    <inertial><mass value="2"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><box size="0.2 0.2 0.05"/></geometry></collision>
+  </link>
+  <link name="leg">
+    <inertial><origin xyz="0 0 -0.1"/><mass value="0.3"/><inertia ixx="0.001" iyy="0.001" izz="0.0001" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0 -0.2"/><geometry><sphere radius="0.02"/></geometry></collision>
+  </link>
+  <joint name="hip" type="revolute">
+    <parent link="base"/><child link="leg"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="5" velocity="10"/>
+  </joint>
+</robot>"#;
+
+    #[test]
+    fn a_urdf_robot_borrows_no_joint_or_motor_values_and_reports_the_winding_loss_as_not_configured()
+     {
+        let dir = std::env::temp_dir().join(format!("offload-twin-urdf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let urdf = dir.join("two_link.urdf");
+        std::fs::write(&urdf, TWO_LINK_URDF).unwrap();
+        let text = format!(
+            "[robot]\nurdf = \"{}\"\n[controller]\nkind = \"hold\"\nactuator = \"implicit\"\n\
+             kp_nm_per_rad = 5\nkd_nms_per_rad = 0.1\n[sim]\nduration_s = 0.2\n",
+            urdf.display()
+        );
+        let scenario = Scenario::from_str(&text, "two-link.toml", &[]).unwrap();
+        let (actuator, power) = robot_joint_params(&scenario);
+        assert_eq!(actuator.armature_kgm2, 0.0);
+        assert_eq!(actuator.coulomb_friction_nm, 0.0);
+        assert_eq!(actuator.viscous_friction_nms_per_rad, 0.0);
+        assert_eq!(power.motor, None);
+        let built = build_sim(&scenario).unwrap();
+        let world = built.closed_loop.world().params().actuator;
+        assert_eq!((world.kp_nm_per_rad, world.armature_kgm2), (5.0, 0.0));
+        let result =
+            crate::sim::run_scenario(&scenario, &crate::sim::RunOptions::default()).unwrap();
+        assert!(result.summary.control_steps > 0);
+        assert_eq!(result.summary.mean_winding_power_w, None);
+        assert_eq!(result.summary.mean_power_w, None);
+        assert!(result.summary.mean_joint_power_w.is_finite());
+        assert!(result.series.iter().all(|r| r.winding_power_w.is_none()));
+        let json = serde_json::to_value(&result.summary).unwrap();
+        assert!(json["mean_winding_power_w"].is_null());
+        // the built-in robot's motors are its own, and configured
+        let magnecko = Scenario::builtin("magnecko-earth-walk").unwrap();
+        assert!(robot_joint_params(&magnecko).1.motor.is_some());
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

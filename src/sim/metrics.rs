@@ -166,7 +166,8 @@ impl SummaryAccumulator {
             seed: scenario.sim.seed,
             steps: 0,
             joint_power_sum_w: 0.0,
-            winding_power_sum_w: Some(0.0),
+            // not configured (no motor data): no winding loss from the start
+            winding_power_sum_w: sim.closed_loop().params().power.motor.map(|_| 0.0),
             velocity_error_sum: 0.0,
             velocity_error_sq_sum: 0.0,
             height_error_sum_m: 0.0,
