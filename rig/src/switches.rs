@@ -12,6 +12,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::gantry::{FollowMode, GantryParams};
+
 /// One imperfection switch as listed in [`SWITCHES`].
 #[derive(Debug, Clone, Copy)]
 pub struct SwitchSpec {
@@ -29,6 +31,7 @@ pub struct SwitchSpec {
     pub outside_rig: bool,
     get: fn(&RigSwitches) -> bool,
     set: fn(&mut RigSwitches, bool),
+    matters: fn(&RigSwitches, &GantryParams) -> bool,
 }
 
 impl SwitchSpec {
@@ -41,6 +44,14 @@ impl SwitchSpec {
     pub fn set(&self, switches: &mut RigSwitches, on: bool) {
         (self.set)(switches, on)
     }
+
+    /// Whether turning the switch off can change a run of a rig with these
+    /// `switches` and `gantry` (e.g. `operator_noise` needs an operator
+    /// pushing a lagging gantry; every other switch always matters); `gap`
+    /// skips an ablation that would repeat the rig run.
+    pub fn matters(&self, switches: &RigSwitches, gantry: &GantryParams) -> bool {
+        (self.matters)(switches, gantry)
+    }
 }
 
 /// Declares [`RigSwitches`] and [`SWITCHES`] from one list of switches.
@@ -51,7 +62,8 @@ macro_rules! rig_switches {
             label: $label:literal,
             when_off: $when_off:literal,
             applied_in: $applied_in:literal,
-            outside_rig: $outside:literal $(,)?
+            outside_rig: $outside:literal
+            $(, matters: $matters:expr)? $(,)?
         }
     ),+ $(,)?) => {
         /// Imperfection switches. Each defaults to `true` (the imperfection is
@@ -83,9 +95,12 @@ macro_rules! rig_switches {
                 outside_rig: $outside,
                 get: |s| s.$name,
                 set: |s, on| s.$name = on,
+                matters: rig_switches!(@matters $($matters)?),
             },
         )+];
     };
+    (@matters) => { |_, _| true };
+    (@matters $matters:expr) => { $matters };
 }
 
 rig_switches! {
@@ -144,6 +159,7 @@ rig_switches! {
         when_off: "the operator pushes without noise (`gantry.operator.noise_std_mps` taken as 0)",
         applied_in: "`rig::system` (the gantry's operator)",
         outside_rig: false,
+        matters: |s, gantry| gantry.mode == FollowMode::Operator && s.gantry_lag,
     },
     /// Parasitic mass: the coils' effective mass along the rope and the
     /// attachment hardware. Off: neither (a counterweight keeps its own mass).
@@ -252,6 +268,22 @@ mod tests {
             s.set(&mut expected, false);
             assert_eq!(parsed, expected, "{}", s.name);
         }
+        // Only operator_noise depends on the rig: it needs an operator
+        // pushing a lagging gantry.
+        let passive = GantryParams::default();
+        let operator = GantryParams {
+            mode: FollowMode::Operator,
+            ..GantryParams::default()
+        };
+        for s in SWITCHES {
+            let noise = s.name == "operator_noise";
+            assert_eq!(s.matters(&on, &passive), !noise, "{}", s.name);
+            assert!(s.matters(&on, &operator), "{}", s.name);
+        }
+        let operator_noise = RigSwitches::spec("operator_noise").expect("listed");
+        let mut no_lag = RigSwitches::default();
+        no_lag.gantry_lag = false;
+        assert!(!operator_noise.matters(&no_lag, &operator));
         let mut names_sorted = names.clone();
         names_sorted.sort_unstable();
         names_sorted.dedup();

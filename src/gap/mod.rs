@@ -83,9 +83,10 @@ pub struct Environments {
     pub rig: Scenario,
     /// (b) with one imperfection off, one per entry of
     /// [`rig::switches::SWITCHES`] in its order: (switch, label, scenario).
-    /// Switches already off in the scenario are left out, and so is
-    /// `operator_noise` when no operator pushes the gantry. Then
-    /// [`ALL_OFF`].
+    /// Switches already off in the scenario are left out, and so is a
+    /// switch that does not matter for the scenario's rig
+    /// ([`rig::SwitchSpec::matters`]: `operator_noise` when no operator
+    /// pushes the gantry). Then [`ALL_OFF`].
     pub ablations: Vec<(String, String, Scenario)>,
 }
 
@@ -130,11 +131,8 @@ pub fn environments(scenario: &Scenario) -> Result<Environments, GapError> {
         }
         let mut s = scenario.clone();
         switch.set(&mut s.rig.switches, false);
-        if switch.name == "operator_noise"
-            && (s.rig.gantry.mode != rig::gantry::FollowMode::Operator
-                || !s.rig.switches.gantry_lag)
-        {
-            continue; // no operator pushes the gantry: the same run again
+        if !switch.matters(&scenario.rig.switches, &scenario.rig.gantry) {
+            continue; // e.g. no operator pushes the gantry: the same run again
         }
         ablations.push((
             switch.name.to_owned(),

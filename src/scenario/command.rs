@@ -13,7 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::validate::Checker;
+use super::validate::{Bound, Checker, num};
 
 /// Base height commanded when no entry sets one, m: the start height of the
 /// paper's base-pose protocol (0.32 m), also the nominal standing height of
@@ -181,35 +181,25 @@ impl CommandParams {
         }
         for (i, entry) in self.schedule.iter().enumerate() {
             let field = |name: &str| format!("command.schedule[{i}].{name}");
-            if i == 0 && entry.t_s != 0.0 {
-                c.push(
-                    field("t_s"),
-                    format!(
-                        "value {} s: the first entry must start at t_s = 0",
-                        entry.t_s
-                    ),
-                );
-            }
-            if i > 0 {
-                let previous = self.schedule[i - 1].t_s;
-                if !matches!(
-                    entry.t_s.partial_cmp(&previous),
-                    Some(std::cmp::Ordering::Greater)
-                ) {
+            if i == 0 {
+                if entry.t_s != 0.0 {
                     c.push(
                         field("t_s"),
                         format!(
-                            "value {} s is not after the previous entry's {previous} s; \
-                             times must increase strictly",
-                            entry.t_s
+                            "value {} is out of range; allowed range [0, 0] s \
+                             (the first entry starts the run)",
+                            num(entry.t_s)
                         ),
                     );
                 }
-            }
-            if !entry.t_s.is_finite() {
-                c.push(
-                    field("t_s"),
-                    format!("value {} is not a finite time", entry.t_s),
+            } else {
+                // Times increase strictly and lie within the longest run.
+                c.interval(
+                    &field("t_s"),
+                    entry.t_s,
+                    (self.schedule[i - 1].t_s, Bound::Open),
+                    (crate::scenario::sim::MAX_DURATION_S, Bound::Closed),
+                    "s (after the previous entry's time)",
                 );
             }
             let mut optional =

@@ -162,6 +162,14 @@ fn set_in_item(item: &mut Item, path: &[Segment], value: Value) -> Result<(), St
                 return Ok(());
             }
             if table.get(key).is_none() {
+                if let [Segment::Index(index)] = rest {
+                    // A list the file does not write has its default, which
+                    // this layer does not know: one element cannot be set.
+                    return Err(format!(
+                        "`{key}` is not written in the file, so it has its default; \
+                         to change element [{index}] set the whole list, e.g. `{key}=[…]`"
+                    ));
+                }
                 let new = if let Some(Segment::Index(_)) = rest.first() {
                     if inline_parent {
                         Item::Value(Value::Array(toml_edit::Array::new()))
@@ -512,8 +520,26 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
 
 /// serde's type names in words a user reads: "expected usize" becomes
 /// "expected a whole number in [0, 9223372036854775807]", "expected f64"
-/// "expected a number".
+/// "expected a number"; a whole number outside its type ("invalid value:
+/// integer `-1`, expected u32") is put in the scenario's one notation,
+/// "value -1 is out of range; allowed range [0, 4294967295] (whole numbers)".
 fn plain_type_words(message: &str) -> String {
+    const WHOLE: [(&str, &str); 4] = [
+        ("usize", "[0, 9223372036854775807]"),
+        ("u64", "[0, 9223372036854775807]"),
+        ("u32", "[0, 4294967295]"),
+        ("u8", "[0, 255]"),
+    ];
+    if let Some(rest) = message.strip_prefix("invalid value: integer `")
+        && let Some((value, expected)) = rest.split_once("`, expected ")
+        && let Some(range) = WHOLE
+            .iter()
+            .find(|(rust, _)| *rust == expected)
+            .map(|(_, range)| *range)
+            .or_else(|| expected.strip_prefix("a whole number in "))
+    {
+        return format!("value {value} is out of range; allowed range {range} (whole numbers)");
+    }
     let mut text = message.to_owned();
     for (rust, words) in [
         (

@@ -76,7 +76,10 @@ impl Checker {
         if !range.contains(value) {
             self.push(
                 field,
-                format!("value {value} is out of range; allowed range {range}"),
+                format!(
+                    "value {} is out of range; allowed range {range}",
+                    num(value)
+                ),
             );
         }
     }

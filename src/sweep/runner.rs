@@ -927,10 +927,7 @@ mod tests {
         let mut edited = s.clone();
         edited.study_sha256 = "0".repeat(64);
         let runs = prepare(&edited, Shard::default(), &base.overrides).unwrap();
-        refused(
-            run_sweep(&edited, runs, &dir, &base, fake),
-            "study file",
-        );
+        refused(run_sweep(&edited, runs, &dir, &base, fake), "study file");
     }
 
     #[test]
