@@ -65,3 +65,89 @@ fn magnecko_json_has_the_issue_keys() {
     }
     assert_eq!(v["warnings"], serde_json::json!([]));
 }
+
+/// A two-link arm on a base, both joints about +y: link 1 (m1, length l1, CoM
+/// at l1/2) and link 2 (m2, length l2, CoM at l2/2), stretched along +x at q = 0.
+const ARM_URDF: &str = r#"<robot name="arm">
+  <link name="base"><inertial><mass value="5"/><origin xyz="0 0 0"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="upper"><inertial><mass value="2"/><origin xyz="0.2 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="fore"><inertial><mass value="1"/><origin xyz="0.15 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><origin xyz="0 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="40" velocity="10"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/><origin xyz="0.4 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="10"/></joint>
+</robot>"#;
+
+fn gravity_torques(args: &[&str]) -> serde_json::Value {
+    let dir = std::env::temp_dir().join(format!("offload-twin-gravity-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("arm.urdf");
+    std::fs::write(&urdf, ARM_URDF).unwrap();
+    let mut all = vec![urdf.to_str().unwrap(), "--gravity-torques", "--json"];
+    all.extend_from_slice(args);
+    let out = robot(&all);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+fn torque(v: &serde_json::Value, joint: &str) -> f64 {
+    v["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|j| j["joint"] == joint)
+        .and_then(|j| j["torque"].as_f64())
+        .unwrap_or_else(|| panic!("no joint {joint} in {v}"))
+}
+
+#[test]
+fn gravity_torques_match_the_lever_arms_of_a_two_link_arm() {
+    let (m1, l1, m2, l2) = (2.0, 0.4, 1.0, 0.3);
+    // Stretched along +x: holding it against −z about +y takes a negative torque.
+    let g = 9.81;
+    let v = gravity_torques(&[]);
+    assert_eq!(v["gravity_mps2"].as_f64(), Some(g), "Earth by default");
+    let elbow = -m2 * g * l2 / 2.0;
+    let shoulder = -(m1 * g * l1 / 2.0 + m2 * g * (l1 + l2 / 2.0));
+    assert!((torque(&v, "elbow") - elbow).abs() < 1e-9, "{v}");
+    assert!((torque(&v, "shoulder") - shoulder).abs() < 1e-9, "{v}");
+    let share = v["joints"][0]["share_of_limit"].as_f64().unwrap();
+    assert!((share - shoulder.abs() / 40.0).abs() < 1e-12, "{v}");
+    // Forearm hanging straight down (+90° about +y turns +x into −z): the
+    // elbow holds nothing, the shoulder holds the forearm at l1.
+    let v = gravity_torques(&[
+        "--pose",
+        "elbow=1.5707963267948966",
+        "--gravity-mps2",
+        "1.62",
+    ]);
+    let g = 1.62;
+    assert!(torque(&v, "elbow").abs() < 1e-9, "{v}");
+    let shoulder = -(m1 * g * l1 / 2.0 + m2 * g * l1);
+    assert!((torque(&v, "shoulder") - shoulder).abs() < 1e-9, "{v}");
+}
+
+#[test]
+fn gravity_torques_refuse_an_unknown_joint_and_a_bad_gravity() {
+    let out = robot(&["magnecko", "--gravity-torques", "--pose", "kne=1"]);
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no actuated joint `kne`"), "{err}");
+    let out = robot(&["magnecko", "--gravity-torques", "--gravity-mps2", "nan"]);
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("allowed range [0, 1000] m/s²"));
+    let out = robot(&["magnecko", "--gravity-torques"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("gravity torques g(q) of `magnecko` at 9.81 m/s²"),
+        "{text}"
+    );
+    assert_eq!(
+        text.lines().count(),
+        2 + 12,
+        "a header and 12 joints: {text}"
+    );
+}
