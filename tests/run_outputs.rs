@@ -232,3 +232,72 @@ fn onnx_policy_from_the_scenario_runs() {
     assert!(err.contains("48") && err.contains("66"), "stderr: {err}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Issue #14: `timeseries.csv` carries each foot's contact force and the
+/// rope's tie point. Checked against quantities computed elsewhere: the tie
+/// point's horizontal distance from the guide exit (on the gantry) is the
+/// rig's radial offset r, and the feet's vertical forces sum to the ground
+/// load (over the run; the ground load averages each control period).
+#[test]
+fn timeseries_has_foot_forces_and_the_tie_point() {
+    let out = out_dir("foot-forces");
+    let o = run(&out, &["--no-record", "--duration-s", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (header, rows) = csv_rows(&out.join("timeseries.csv"));
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let fz: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.starts_with("foot_") && h.ends_with("_fz_n"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(fz.len(), 4, "four feet: {header:?}");
+    let num = |row: &[String], i: usize| row[i].parse::<f64>().expect("a number");
+    let (tx, ty, gx, gy, r) = (
+        col("tie_x_m"),
+        col("tie_y_m"),
+        col("gantry_x_m"),
+        col("gantry_y_m"),
+        col("radial_offset_m"),
+    );
+    let (mut feet, mut ground) = (0.0, 0.0);
+    for row in &rows {
+        let d = (num(row, tx) - num(row, gx)).hypot(num(row, ty) - num(row, gy));
+        assert!(
+            (d - num(row, r)).abs() < 1e-9,
+            "tie point {d} m vs r {}",
+            num(row, r)
+        );
+        feet += fz.iter().map(|&i| num(row, i)).sum::<f64>();
+        ground += num(row, col("ground_load_n"));
+    }
+    assert!(ground > 0.0);
+    let rel = (feet - ground).abs() / ground;
+    assert!(
+        rel < 0.02,
+        "feet {feet} N·rows vs ground load {ground} N·rows ({rel})"
+    );
+    // In mode ideal there is no rope: the tie-point cells are empty.
+    let ideal = out_dir("foot-forces-ideal");
+    let o = Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+        .args([
+            "run",
+            "magnecko-moon-ideal-walk",
+            "--no-record",
+            "--duration-s",
+            "0.5",
+            "--out",
+        ])
+        .arg(&ideal)
+        .output()
+        .expect("binary runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (header, rows) = csv_rows(&ideal.join("timeseries.csv"));
+    let tz = header.iter().position(|h| h == "tie_z_m").expect("tie_z_m");
+    assert!(rows.iter().all(|row| row[tz].is_empty()));
+}

@@ -226,6 +226,9 @@ pub struct StepRecord {
     pub rig: Option<RigSample>,
     /// Foot contacts, foot order.
     pub foot_contacts: Vec<bool>,
+    /// Force of the floor on each foot after the control period's last
+    /// physics step, world frame (normal and friction), N; foot order.
+    pub foot_forces_world_n: Vec<[f64; 3]>,
     /// Vertical load on the ground over the control period (sum of the foot
     /// contact forces' vertical components after each of its physics steps,
     /// averaged), N.
@@ -621,6 +624,12 @@ impl CoupledSim {
             winding_power_w: record.power.winding_w,
             rig: self.coupling.last_rig.clone(),
             foot_contacts: record.foot_contacts,
+            foot_forces_world_n: self
+                .world()
+                .foot_contacts()
+                .iter()
+                .map(|c| c.force_world_n)
+                .collect(),
             ground_load_n,
             fallen: matches!(record.state, LoopState::Fallen { .. }),
         })

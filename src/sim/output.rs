@@ -19,10 +19,14 @@
 //!   `spring_velocity_mps`, `rope_angle_rad`, `radial_offset_m` (r),
 //!   `radial_error_n` (F_r), `vertical_error_n` (F_z), `offload_n`;
 //! - gantry: `gantry_x_m`, `gantry_y_m`, `gantry_vx_mps`, `gantry_vy_mps`;
-//! - per foot, by link name: `contact_<foot>` (0 or 1), then
-//!   `ground_load_n`, `fallen` (0 or 1).
+//! - the rope's tie point on the robot (the attachment, world):
+//!   `tie_x_m`, `tie_y_m`, `tie_z_m`;
+//! - per foot, by link name: `contact_<foot>` (0 or 1); then per foot the
+//!   force of the floor on it after the control period's last physics step,
+//!   world frame, normal and friction: `foot_<foot>_fx_n`, `foot_<foot>_fy_n`,
+//!   `foot_<foot>_fz_n`; then `ground_load_n`, `fallen` (0 or 1).
 //!
-//! Rope and gantry cells are empty in mode `ideal`.
+//! Rope, gantry and tie-point cells are empty in mode `ideal`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -48,6 +52,9 @@ pub const ROPE_COLUMNS: [&str; 9] = [
 /// Names of the gantry columns, in order.
 pub const GANTRY_COLUMNS: [&str; 4] =
     ["gantry_x_m", "gantry_y_m", "gantry_vx_mps", "gantry_vy_mps"];
+
+/// Names of the tie-point columns, in order.
+pub const TIE_COLUMNS: [&str; 3] = ["tie_x_m", "tie_y_m", "tie_z_m"];
 
 /// The header of `timeseries.csv` for these joints and feet.
 pub fn timeseries_header(joint_names: &[String], foot_names: &[String]) -> Vec<String> {
@@ -85,7 +92,11 @@ pub fn timeseries_header(joint_names: &[String], foot_names: &[String]) -> Vec<S
     h.extend(["joint_power_w", "winding_power_w", "power_w"].map(String::from));
     h.extend(ROPE_COLUMNS.map(String::from));
     h.extend(GANTRY_COLUMNS.map(String::from));
+    h.extend(TIE_COLUMNS.map(String::from));
     h.extend(foot_names.iter().map(|f| format!("contact_{f}")));
+    for f in foot_names {
+        h.extend(["fx", "fy", "fz"].map(|c| format!("foot_{f}_{c}_n")));
+    }
     h.extend(["ground_load_n", "fallen"].map(String::from));
     h
 }
@@ -161,18 +172,24 @@ impl TimeseriesWriter {
                     o.gantry_position_m.y,
                     o.gantry_velocity_mps.x,
                     o.gantry_velocity_mps.y,
+                    s.attachment_world_m.x,
+                    s.attachment_world_m.y,
+                    s.attachment_world_m.z,
                 ] {
                     push(x);
                 }
             }
             None => {
-                for _ in 0..ROPE_COLUMNS.len() + GANTRY_COLUMNS.len() {
+                for _ in 0..ROPE_COLUMNS.len() + GANTRY_COLUMNS.len() + TIE_COLUMNS.len() {
                     row.push(String::new());
                 }
             }
         }
         for &c in &r.foot_contacts {
             row.push(if c { "1" } else { "0" }.to_owned());
+        }
+        for f in &r.foot_forces_world_n {
+            row.extend(f.iter().map(|x| format!("{x}")));
         }
         row.push(format!("{}", r.ground_load_n));
         row.push(if r.fallen { "1" } else { "0" }.to_owned());
