@@ -5,6 +5,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod cli;
 pub mod commands;
+pub mod console;
 pub mod figures;
 pub mod gap;
 pub mod plot;

@@ -90,7 +90,7 @@ pub fn run(args: &BenchArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(error) => {
-            crate::errln!("error: {}", crate::cli::error_text(&error));
+            crate::errln!("error: {}", crate::console::error_text(&error));
             ExitCode::from(2)
         }
     }

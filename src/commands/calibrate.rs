@@ -108,7 +108,7 @@ pub fn run(args: &CalibrateArgs) -> ExitCode {
     let r = match report(args) {
         Ok(r) => r,
         Err(e) => {
-            crate::errln!("error: {}", crate::cli::error_text(&e));
+            crate::errln!("error: {}", crate::console::error_text(&e));
             return ExitCode::from(2);
         }
     };

@@ -46,7 +46,7 @@ pub fn run(args: &CheckArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(error) => {
-            crate::errln!("error: {}", crate::cli::error_text(&error));
+            crate::errln!("error: {}", crate::console::error_text(&error));
             ExitCode::from(2)
         }
     }

@@ -48,7 +48,7 @@ pub fn run(args: &GapArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(error) => {
-            crate::errln!("error: {}", crate::cli::error_text(&error));
+            crate::errln!("error: {}", crate::console::error_text(&error));
             let code = match error.downcast_ref::<GapError>() {
                 Some(GapError::Run { .. }) | Some(GapError::Output { .. }) => 1,
                 _ => 2,

@@ -108,7 +108,7 @@ pub fn run(args: &IdentifyArgs) -> ExitCode {
     let id = match fit(args) {
         Ok(id) => id,
         Err(e) => {
-            crate::errln!("error: {}", crate::cli::error_text(&e));
+            crate::errln!("error: {}", crate::console::error_text(&e));
             // A fit that did not converge is a failure, not bad input.
             let failed = matches!(
                 e.downcast_ref::<identify::IdentifyError>(),

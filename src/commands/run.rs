@@ -228,7 +228,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
     match run_inner(args) {
         Ok((code, _)) => code,
         Err(error) => {
-            crate::errln!("error: {}", crate::cli::error_text(&error));
+            crate::errln!("error: {}", crate::console::error_text(&error));
             ExitCode::from(2)
         }
     }

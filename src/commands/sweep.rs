@@ -65,7 +65,7 @@ pub fn run(args: &SweepArgs) -> ExitCode {
             }
         }
         Err(error) => {
-            crate::errln!("error: {}", crate::cli::error_text(&error));
+            crate::errln!("error: {}", crate::console::error_text(&error));
             ExitCode::from(2)
         }
     }

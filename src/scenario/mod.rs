@@ -18,6 +18,7 @@
 //! units, defaults and ranges are listed in `docs/scenarios.md`.
 
 mod builtin;
+mod calibration;
 pub mod command;
 pub mod controller;
 pub mod environment;
