@@ -32,6 +32,8 @@ pub enum Command {
     Errors(crate::commands::errors::ErrorsArgs),
     /// Validate a scenario and print it fully resolved, as TOML.
     Check(crate::commands::check::CheckArgs),
+    /// Write a scenario from an Isaac Lab export (env.yaml or deploy.yaml), a URDF and an ONNX policy.
+    Import(crate::commands::import::ImportArgs),
     /// Describe a robot (built-in name or URDF file): mass, CoM, links, joints, warnings.
     Robot(crate::commands::robot::RobotArgs),
     /// Plan the offload calibration (parts, coils, ballast, rope point, sim mass) for a scenario.
@@ -55,6 +57,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Bench(args) => crate::commands::bench::run(&args),
         Command::Errors(args) => crate::commands::errors::run(&args),
         Command::Check(args) => crate::commands::check::run(&args),
+        Command::Import(args) => crate::commands::import::run(&args),
         Command::Robot(args) => crate::commands::robot::run(&args),
         Command::Calibrate(args) => crate::commands::calibrate::run(&args),
         Command::Identify(args) => crate::commands::identify::run(&args),

@@ -8,6 +8,7 @@ pub mod commands;
 pub mod console;
 pub mod figures;
 pub mod gap;
+pub mod import;
 pub mod plot;
 pub mod record;
 pub mod scenario;

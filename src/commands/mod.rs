@@ -8,6 +8,7 @@ pub mod check;
 pub mod errors;
 pub mod gap;
 pub mod identify;
+pub mod import;
 pub mod merge;
 pub mod plot;
 pub mod robot;

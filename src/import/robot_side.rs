@@ -1,0 +1,704 @@
+//! The export met with the robot: the policy's joint order, every per-joint
+//! value by joint, the ONNX widths, the feet and the rope's attachment.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+use regex::Regex;
+use robot::control::observation::{ObsTermSpec, ObservationBuilder, Scale};
+use robot::control::policy::OnnxPolicy;
+use robot::model::RobotModel;
+
+use super::isaaclab::{ExportFormat, IsaacLabExport, JointValues};
+use super::{ImportError, ImportOptions};
+
+/// The robot as the importer sees it.
+#[derive(Debug, Clone)]
+pub struct RobotSide {
+    /// The URDF file.
+    pub path: PathBuf,
+    /// The model as loaded (fixed joints kept).
+    pub model: RobotModel,
+    /// The loader's repairs, one line each.
+    pub repairs: Vec<String>,
+    /// Movable joint names, robot (model) order: depth-first, siblings in file order.
+    pub robot_order: Vec<String>,
+    /// Movable joint names breadth-first, children in file order: Isaac Lab's articulation order.
+    pub breadth_first: Vec<String>,
+}
+
+impl RobotSide {
+    /// Load the URDF.
+    pub fn load(path: &Path) -> Result<Self, ImportError> {
+        let loaded = robot::urdf::load_urdf_file(path).map_err(|e| ImportError::Robot {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let model = loaded.model;
+        let robot_order = model.actuated_joints().map(|j| j.name.clone()).collect();
+        let breadth_first = breadth_first_joints(&model);
+        Ok(Self {
+            path: path.to_path_buf(),
+            repairs: loaded.warnings.iter().map(ToString::to_string).collect(),
+            model,
+            robot_order,
+            breadth_first,
+        })
+    }
+
+    /// The root link's name.
+    pub fn root_link(&self) -> &str {
+        &self.model.links[0].name
+    }
+}
+
+/// One line counting the loader's repairs by kind: "26 meshes replaced by boxes, 4 massless links merged".
+pub fn repair_summary(repairs: &[String]) -> String {
+    let count = |needle: &str| repairs.iter().filter(|r| r.contains(needle)).count();
+    let meshes = count("collision replaced by proxy");
+    let merged = count("merged into its parent");
+    let other = repairs.len() - meshes - merged;
+    let mut parts = Vec::new();
+    if meshes > 0 {
+        parts.push(format!(
+            "{meshes} mesh collisions replaced by boxes of the link's inertia"
+        ));
+    }
+    if merged > 0 {
+        parts.push(format!("{merged} massless links merged into their parents"));
+    }
+    if other > 0 {
+        parts.push(format!("{other} other repairs"));
+    }
+    format!("{} repairs: {}", repairs.len(), parts.join(", "))
+}
+
+/// Movable joints breadth-first from the root, children in the model's
+/// (file) order; a fixed joint adds no level, since the links it joins are
+/// one body of the articulation.
+pub fn breadth_first_joints(model: &RobotModel) -> Vec<String> {
+    let mut order = Vec::new();
+    let mut frontier = vec![0usize];
+    while !frontier.is_empty() {
+        // the level: the frontier links and everything fixed below them
+        let mut level = Vec::new();
+        let mut queue: VecDeque<usize> = frontier.iter().copied().collect();
+        while let Some(link) = queue.pop_front() {
+            level.push(link);
+            let mut fixed: Vec<usize> = model
+                .joints
+                .iter()
+                .filter(|j| j.parent == link && !j.is_actuated())
+                .map(|j| j.child)
+                .collect();
+            // keep them right after their parent, in file order
+            for (k, c) in fixed.drain(..).enumerate() {
+                queue.insert(k, c);
+            }
+        }
+        let mut next = Vec::new();
+        for link in level {
+            for j in model
+                .joints
+                .iter()
+                .filter(|j| j.parent == link && j.is_actuated())
+            {
+                order.push(j.name.clone());
+                next.push(j.child);
+            }
+        }
+        frontier = next;
+    }
+    order
+}
+
+/// Which joints a regular expression matches in full (Isaac Lab matches with `re.fullmatch`).
+pub fn full_match(pattern: &str) -> Result<Regex, regex::Error> {
+    Regex::new(&format!("^(?:{pattern})$"))
+}
+
+/// A regex table resolved per joint (`None` where no key matches). A joint
+/// matched by two keys is an error, as in Isaac Lab.
+pub fn resolve_table(
+    table: &[(String, f64)],
+    joints: &[String],
+    what: &str,
+) -> Result<Vec<Option<f64>>, ImportError> {
+    let mut out: Vec<Option<(usize, f64)>> = vec![None; joints.len()];
+    for (k, (pattern, value)) in table.iter().enumerate() {
+        let re = full_match(pattern).map_err(|e| {
+            ImportError::Mismatch(format!(
+                "{what}: `{pattern}` is not a regular expression: {e}"
+            ))
+        })?;
+        let mut any = false;
+        for (j, name) in joints.iter().enumerate() {
+            if re.is_match(name) {
+                any = true;
+                if let Some((other, _)) = out[j] {
+                    return Err(ImportError::Mismatch(format!(
+                        "{what}: joint `{name}` is matched by both `{}` and `{pattern}`",
+                        table[other].0
+                    )));
+                }
+                out[j] = Some((k, *value));
+            }
+        }
+        if !any {
+            return Err(ImportError::Mismatch(format!(
+                "{what}: `{pattern}` matches no joint of the robot (joints: {})",
+                joints.join(", ")
+            )));
+        }
+    }
+    Ok(out.into_iter().map(|o| o.map(|(_, v)| v)).collect())
+}
+
+/// What the importer decided, by joint in robot order unless said otherwise.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The policy's joints, policy order.
+    pub policy_joints: Vec<String>,
+    /// Where that order came from.
+    pub policy_order_source: String,
+    /// Initial (= default) joint positions, robot order, rad.
+    pub initial_pos_rad: Vec<f64>,
+    /// PD stiffness, robot order, N·m/rad.
+    pub stiffness: Vec<f64>,
+    /// PD damping, robot order, N·m·s/rad.
+    pub damping: Vec<f64>,
+    /// Armature, robot order, kg·m² (`None`: the export gives none).
+    pub armature: Option<Vec<f64>>,
+    /// Action scale, policy order.
+    pub action_scale: Vec<f64>,
+    /// Action offset, policy order (`None`: the default positions).
+    pub action_offset: Option<Vec<f64>>,
+    /// Whether every actuator is Isaac Lab's implicit one.
+    pub implicit: bool,
+    /// The observation, as the twin declares it.
+    pub terms: Vec<ObsTermSpec>,
+    /// The observation width.
+    pub obs_dim: usize,
+    /// Feet: the lowest leaf links at the initial pose.
+    pub feet: Vec<String>,
+    /// Initial base height that puts the lowest foot on the floor, m.
+    pub standing_height_m: f64,
+    /// The twin's physics step, s.
+    pub dt_s: f64,
+    /// The training physics step and decimation as written (`decimation × sim_dt_s` = step_dt).
+    pub decimation: u32,
+    /// See `decimation`.
+    pub policy_sim_dt_s: f64,
+    /// Gravity magnitude of training, m/s².
+    pub gravity_mps2: f64,
+    /// The commanded forward velocity, m/s (clamped to the trained range).
+    pub vx_mps: f64,
+    /// Notes for the user.
+    pub notes: Vec<String>,
+}
+
+/// Height above the floor of a link's lowest collision point (any shape), m.
+pub fn lowest_point_z(
+    model: &RobotModel,
+    poses: &[nalgebra::Isometry3<f64>],
+    link: usize,
+) -> Option<f64> {
+    use robot::model::Geometry;
+    let mut lowest: Option<f64> = None;
+    for shape in &model.links[link].collisions {
+        let w = poses[link] * shape.link_from_shape;
+        let c = w.translation.vector;
+        let z = match shape.geometry {
+            Geometry::Sphere { radius_m } => c.z - radius_m,
+            Geometry::Box { size_m } => {
+                let r = w.rotation.to_rotation_matrix();
+                let m = r.matrix();
+                c.z - 0.5 * (0..3).map(|k| m[(2, k)].abs() * size_m[k]).sum::<f64>()
+            }
+            Geometry::Cylinder { radius_m, length_m } => {
+                let axis = w.rotation * nalgebra::Vector3::z();
+                let radial = (1.0 - axis.z * axis.z).max(0.0).sqrt();
+                c.z - 0.5 * length_m * axis.z.abs() - radius_m * radial
+            }
+        };
+        lowest = Some(lowest.map_or(z, |l: f64| l.min(z)));
+    }
+    lowest
+}
+
+/// Leaf links whose lowest point is within this of the robot's lowest leaf point at the initial pose, m.
+pub const FOOT_HEIGHT_TOLERANCE_M: f64 = 0.02;
+
+/// The default feet of a (merged) model at joint positions `q`: the leaf
+/// links with collision shapes whose lowest point lies within
+/// [`FOOT_HEIGHT_TOLERANCE_M`] of the lowest such point (a humanoid's hands
+/// hang higher than its feet); and the base height that puts that lowest
+/// point on the floor.
+pub fn default_feet(merged: &RobotModel, q: &[f64]) -> Result<(Vec<usize>, f64), String> {
+    let poses = merged.link_poses(q).map_err(|e| e.to_string())?;
+    let leaves: Vec<usize> = (1..merged.links.len())
+        .filter(|&l| !merged.joints.iter().any(|j| j.parent == l))
+        .collect();
+    let lows: Vec<(usize, f64)> = leaves
+        .iter()
+        .filter_map(|&l| lowest_point_z(merged, &poses, l).map(|z| (l, z)))
+        .collect();
+    let Some(min) = lows.iter().map(|(_, z)| *z).reduce(f64::min) else {
+        return Err("no leaf link has a collision shape to stand on".into());
+    };
+    let all_min = (0..merged.links.len())
+        .filter_map(|l| lowest_point_z(merged, &poses, l))
+        .fold(min, f64::min);
+    let feet = lows
+        .iter()
+        .filter(|(_, z)| *z <= min + FOOT_HEIGHT_TOLERANCE_M)
+        .map(|(l, _)| *l)
+        .collect();
+    Ok((feet, -all_min))
+}
+
+fn per_joint(
+    values: &JointValues,
+    what: &str,
+    plan_policy: &[String],
+    robot_order: &[String],
+    joint_ids_map: Option<&[usize]>,
+    required: bool,
+) -> Result<Vec<Option<f64>>, ImportError> {
+    let n = robot_order.len();
+    let by_policy = |v: &[f64]| -> Result<Vec<Option<f64>>, ImportError> {
+        if v.len() != n {
+            return Err(ImportError::Mismatch(format!(
+                "{what}: {} values for {n} joints",
+                v.len()
+            )));
+        }
+        Ok(robot_order
+            .iter()
+            .map(|name| {
+                let i = plan_policy.iter().position(|p| p == name).unwrap_or(0);
+                Some(v[i])
+            })
+            .collect())
+    };
+    let out = match values {
+        JointValues::Scalar(v) => vec![Some(*v); n],
+        JointValues::Policy(v) => by_policy(v)?,
+        JointValues::Sdk(v) => {
+            let map = joint_ids_map.ok_or_else(|| {
+                ImportError::Mismatch(format!("{what}: values in SDK order need a joint_ids_map"))
+            })?;
+            if v.len() != n {
+                return Err(ImportError::Mismatch(format!(
+                    "{what}: {} values for {n} joints",
+                    v.len()
+                )));
+            }
+            let policy_order: Vec<f64> = map.iter().map(|&s| v[s]).collect();
+            by_policy(&policy_order)?
+        }
+        JointValues::Table(t) => resolve_table(t, robot_order, what)?,
+    };
+    if required && let Some(j) = out.iter().position(Option::is_none) {
+        return Err(ImportError::Mismatch(format!(
+            "{what}: no value for joint `{}`",
+            robot_order[j]
+        )));
+    }
+    Ok(out)
+}
+
+/// Meet the export with the robot and the policy.
+pub fn plan(
+    export: &IsaacLabExport,
+    robot: &RobotSide,
+    options: &ImportOptions,
+) -> Result<Plan, ImportError> {
+    let mut notes = Vec::new();
+    let file = export.format.file_name();
+    let n = robot.robot_order.len();
+
+    // the policy's joint order
+    let (policy_joints, policy_order_source) = match &options.policy_joints {
+        Some(list) => (list.clone(), "given with --policy-joints".to_owned()),
+        None => (
+            robot.breadth_first.clone(),
+            "Isaac Lab's articulation order: breadth-first over the URDF's movable joints, children in file order".to_owned(),
+        ),
+    };
+    if policy_joints.len() != n
+        || robot
+            .robot_order
+            .iter()
+            .any(|r| policy_joints.iter().filter(|p| *p == r).count() != 1)
+    {
+        return Err(ImportError::Mismatch(format!(
+            "the policy's joints must name each of the robot's {n} movable joints once; got {} ({}); the robot's: {}",
+            policy_joints.len(),
+            policy_joints.join(", "),
+            robot.robot_order.join(", ")
+        )));
+    }
+    if export.action_joint_names != [".*"] {
+        // Isaac Lab orders the action's joints by the articulation unless preserve_order.
+        let res: Result<Vec<Regex>, _> = export
+            .action_joint_names
+            .iter()
+            .map(|p| full_match(p))
+            .collect();
+        let res = res.map_err(|e| ImportError::Mismatch(format!("action joint_names: {e}")))?;
+        let driven = robot
+            .robot_order
+            .iter()
+            .filter(|j| res.iter().any(|r| r.is_match(j)))
+            .count();
+        if driven != n {
+            return Err(ImportError::Mismatch(format!(
+                "{file}: the action drives {driven} of the robot's {n} joints (joint_names {:?}); a policy must drive every movable joint",
+                export.action_joint_names
+            )));
+        }
+        if export.action_preserve_order {
+            return Err(ImportError::Mismatch(format!(
+                "{file}: the action's preserve_order = true orders the joints by {:?}; give that order with --policy-joints",
+                export.action_joint_names
+            )));
+        }
+    }
+    if let Some(map) = &export.joint_ids_map
+        && map.len() != n
+    {
+        return Err(ImportError::Mismatch(format!(
+            "{file}: joint_ids_map has {} joints, the robot {n} movable joints ({})",
+            map.len(),
+            robot.robot_order.join(", ")
+        )));
+    }
+    let ids = export.joint_ids_map.as_deref();
+    let pj = &policy_joints;
+    let ro = &robot.robot_order;
+
+    // initial pose
+    let initial_pos_rad: Vec<f64> = match &export.default_joint_pos {
+        Some(v) => per_joint(
+            v,
+            &format!("{file} default joint positions"),
+            pj,
+            ro,
+            ids,
+            false,
+        )?
+        .into_iter()
+        .map(|v| v.unwrap_or(0.0))
+        .collect(),
+        None => {
+            notes.push(format!(
+                "{file} gives no initial joint positions: the URDF's zeros"
+            ));
+            vec![0.0; n]
+        }
+    };
+    for (j, joint) in robot.model.actuated_joints().enumerate() {
+        if let (Some(lo), Some(hi)) = (joint.limits.lower, joint.limits.upper)
+            && !(lo - 1e-9..=hi + 1e-9).contains(&initial_pos_rad[j])
+        {
+            return Err(ImportError::Mismatch(format!(
+                "{file}: the default position of `{}` is {} rad, outside its URDF range [{lo}, {hi}] rad: the joint order is probably wrong",
+                joint.name, initial_pos_rad[j]
+            )));
+        }
+    }
+
+    // gains and actuators
+    let mut stiffness = vec![None; n];
+    let mut damping = vec![None; n];
+    let mut armature: Vec<Option<f64>> = vec![None; n];
+    let mut implicit = true;
+    if let (Some(k), Some(d)) = (&export.stiffness, &export.damping) {
+        stiffness = per_joint(k, &format!("{file} stiffness"), pj, ro, ids, true)?;
+        damping = per_joint(d, &format!("{file} damping"), pj, ro, ids, true)?;
+        notes.push(format!(
+            "{file} does not say which actuator model the policy was trained with: Isaac Lab's implicit actuator assumed (unitree_rl_lab's robots use ImplicitActuatorCfg)"
+        ));
+        notes.push(format!(
+            "{file} gives no armature and no joint friction: zero (the URDF's <dynamics>, if any, apply)"
+        ));
+    }
+    for group in &export.actuators {
+        let regexes: Vec<Regex> = group
+            .joint_names_expr
+            .iter()
+            .map(|p| full_match(p))
+            .collect::<Result<_, _>>()
+            .map_err(|e| ImportError::Mismatch(format!("actuator group `{}`: {e}", group.name)))?;
+        let members: Vec<usize> = (0..n)
+            .filter(|&j| regexes.iter().any(|r| r.is_match(&ro[j])))
+            .collect();
+        if members.is_empty() {
+            return Err(ImportError::Mismatch(format!(
+                "{file}: actuator group `{}` ({:?}) matches no joint of the robot (joints: {})",
+                group.name,
+                group.joint_names_expr,
+                ro.join(", ")
+            )));
+        }
+        if !group.is_implicit() {
+            implicit = false;
+            notes.push(format!(
+                "actuator group `{}` is {}: the twin applies it as an explicit PD (torque from the state at the start of each step), without its torque-speed curve",
+                group.name, group.class_type
+            ));
+        }
+        let names: Vec<String> = members.iter().map(|&j| ro[j].clone()).collect();
+        let apply = |target: &mut Vec<Option<f64>>,
+                     v: &Option<JointValues>,
+                     what: &str|
+         -> Result<(), ImportError> {
+            let Some(v) = v else { return Ok(()) };
+            let vals = per_joint(
+                v,
+                &format!("actuator group `{}` {what}", group.name),
+                &names,
+                &names,
+                None,
+                true,
+            )?;
+            for (k, &j) in members.iter().enumerate() {
+                if target[j].is_some() {
+                    return Err(ImportError::Mismatch(format!(
+                        "{file}: joint `{}` belongs to two actuator groups",
+                        ro[j]
+                    )));
+                }
+                target[j] = vals[k];
+            }
+            Ok(())
+        };
+        apply(&mut stiffness, &group.stiffness, "stiffness")?;
+        apply(&mut damping, &group.damping, "damping")?;
+        apply(&mut armature, &group.armature, "armature")?;
+        if group.friction.as_ref().is_some_and(|f| match f {
+            JointValues::Scalar(v) => *v != 0.0,
+            _ => true,
+        }) {
+            notes.push(format!(
+                "actuator group `{}` has PhysX joint friction {:?}: not imported (a unitless PhysX coefficient, not a torque)",
+                group.name, group.friction
+            ));
+        }
+        if group.effort_limit.is_some() {
+            notes.push(format!(
+                "actuator group `{}` effort limit {:?}: not imported; the URDF's effort limits apply",
+                group.name, group.effort_limit
+            ));
+        }
+    }
+    let missing = |v: &[Option<f64>], what: &str| -> Result<Vec<f64>, ImportError> {
+        match v.iter().position(Option::is_none) {
+            Some(j) => Err(ImportError::Mismatch(format!(
+                "{file}: no {what} for joint `{}` (no actuator group names it)",
+                ro[j]
+            ))),
+            None => Ok(v.iter().map(|x| x.unwrap_or(0.0)).collect()),
+        }
+    };
+    let stiffness = missing(&stiffness, "stiffness")?;
+    let damping = missing(&damping, "damping")?;
+    let armature = if export.actuators.is_empty() {
+        None
+    } else {
+        Some(armature.iter().map(|a| a.unwrap_or(0.0)).collect())
+    };
+
+    // action
+    let to_policy = |v: Vec<Option<f64>>| -> Vec<f64> {
+        pj.iter()
+            .map(|p| {
+                let j = ro.iter().position(|r| r == p).unwrap_or(0);
+                v[j].unwrap_or(0.0)
+            })
+            .collect()
+    };
+    let action_scale = to_policy(per_joint(
+        &export.action_scale,
+        &format!("{file} action scale"),
+        pj,
+        ro,
+        ids,
+        true,
+    )?);
+    let action_offset = match &export.action_offset {
+        None => None,
+        Some(v) => {
+            let o = to_policy(per_joint(
+                v,
+                &format!("{file} action offset"),
+                pj,
+                ro,
+                ids,
+                true,
+            )?);
+            let defaults = to_policy(initial_pos_rad.iter().map(|v| Some(*v)).collect());
+            if o.iter().zip(&defaults).all(|(a, b)| (a - b).abs() < 1e-9) {
+                None
+            } else {
+                Some(o)
+            }
+        }
+    };
+    if let Some(clip) = &export.action_clip {
+        // Only a clip wider than every joint's range changes nothing.
+        for (i, c) in clip.iter().enumerate() {
+            let j = ro.iter().position(|r| *r == pj[i]).unwrap_or(0);
+            let joint = robot.model.actuated_joints().nth(j).expect("joint index");
+            let (lo, hi) = (
+                joint.limits.lower.unwrap_or(f64::NEG_INFINITY),
+                joint.limits.upper.unwrap_or(f64::INFINITY),
+            );
+            if c[0] > lo || c[1] < hi {
+                return Err(ImportError::Mismatch(format!(
+                    "{file}: the action clip [{}, {}] rad of `{}` is narrower than its range [{lo}, {hi}] rad; clipping joint targets is not supported",
+                    c[0], c[1], pj[i]
+                )));
+            }
+        }
+        notes.push(format!(
+            "{file}: the action clip is wider than every joint's range, so it changes nothing and is not written"
+        ));
+    }
+
+    // observation
+    let mut terms = Vec::new();
+    for t in &export.observation {
+        let dim = t.term.step_dim(n);
+        let scale = match &t.scale {
+            None => Scale::Scalar(1.0),
+            Some(s) if s.len() == 1 => Scale::Scalar(s[0]),
+            Some(s) if s.len() == dim && s.iter().all(|v| *v == s[0]) => Scale::Scalar(s[0]),
+            Some(s) if s.len() == dim => Scale::PerElement(s.clone()),
+            Some(s) => {
+                return Err(ImportError::Mismatch(format!(
+                    "{file}: observation term `{}` has {} scale factors; one step of it has {dim} values",
+                    t.key,
+                    s.len()
+                )));
+            }
+        };
+        terms.push(ObsTermSpec {
+            term: t.term,
+            scale,
+            clip: t.clip,
+            history_length: t.history_length,
+        });
+    }
+    let builder = ObservationBuilder::new(&terms, n)
+        .map_err(|e| ImportError::Mismatch(format!("{file}: the observation: {e}")))?;
+    let obs_dim = builder.dim();
+    OnnxPolicy::load(&options.policy, obs_dim, &builder.layout_description(), n).map_err(|e| {
+        ImportError::Policy {
+            path: options.policy.clone(),
+            message: e.to_string(),
+        }
+    })?;
+
+    // feet and the start height
+    let merged = robot.model.merged();
+    let (feet, standing_height_m) =
+        default_feet(&merged, &initial_pos_rad).map_err(|m| ImportError::Robot {
+            path: robot.path.clone(),
+            message: m,
+        })?;
+    let feet: Vec<String> = feet.iter().map(|&l| merged.links[l].name.clone()).collect();
+
+    // timing and gravity
+    let period = export.step_dt_s;
+    let mut dt_s = 0.002;
+    let steps = (period / dt_s).round();
+    if (period / dt_s - steps).abs() > 1e-9 || steps < 1.0 {
+        let k = (period / 0.002).ceil().max(1.0);
+        dt_s = period / k;
+    }
+    let (decimation, policy_sim_dt_s) = match (export.decimation, export.sim_dt_s) {
+        (Some(d), Some(s)) => (d, s),
+        _ => (1, period),
+    };
+    let gravity_mps2 = match export.gravity_mps2 {
+        Some(g) => {
+            let norm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+            if g[0].abs() > 1e-9 || g[1].abs() > 1e-9 || g[2] > 0.0 {
+                return Err(ImportError::Mismatch(format!(
+                    "{file}: sim.gravity {g:?} is not along −z"
+                )));
+            }
+            norm
+        }
+        None => {
+            notes.push(format!(
+                "{file} gives no gravity: Earth's 9.81 m/s² assumed"
+            ));
+            crate::scenario::EARTH_GRAVITY_MPS2
+        }
+    };
+    let mut vx_mps = options.vx_mps;
+    if let Some(r) = &export.command_ranges
+        && !(r.lin_vel_x_mps[0]..=r.lin_vel_x_mps[1]).contains(&vx_mps)
+    {
+        let clamped = vx_mps.clamp(r.lin_vel_x_mps[0], r.lin_vel_x_mps[1]);
+        notes.push(format!(
+            "the command {vx_mps} m/s is outside the trained range [{}, {}] m/s: {clamped} m/s written",
+            r.lin_vel_x_mps[0], r.lin_vel_x_mps[1]
+        ));
+        vx_mps = clamped;
+    }
+    if export.format == ExportFormat::EnvYaml && export.init_base_height_m.is_some() {
+        notes.push(format!(
+            "init_state's base height {:.3} m not used: the robot starts with its lowest foot on the floor ({standing_height_m:.3} m)",
+            export.init_base_height_m.unwrap_or(0.0)
+        ));
+    }
+    Ok(Plan {
+        policy_joints,
+        policy_order_source,
+        initial_pos_rad,
+        stiffness,
+        damping,
+        armature,
+        action_scale,
+        action_offset,
+        implicit,
+        terms,
+        obs_dim,
+        feet,
+        standing_height_m,
+        dt_s,
+        decimation,
+        policy_sim_dt_s,
+        gravity_mps2,
+        vx_mps,
+        notes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regex_tables_match_in_full_and_refuse_double_matches() {
+        let joints: Vec<String> = ["left_knee", "right_knee", "left_hip"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let v = resolve_table(&[(".*_knee".into(), 1.0)], &joints, "t").unwrap();
+        assert_eq!(v, vec![Some(1.0), Some(1.0), None]);
+        // "knee" alone matches nothing in full
+        assert!(resolve_table(&[("knee".into(), 1.0)], &joints, "t").is_err());
+        let err = resolve_table(
+            &[(".*_knee".into(), 1.0), ("left_.*".into(), 2.0)],
+            &joints,
+            "t",
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("left_knee"), "{err}");
+    }
+}
