@@ -379,16 +379,25 @@ fn pose_errors_measure_tracking_of_the_command() {
     ];
     let scenario = rig_scenario(&base);
     let held = run(&scenario, 2.0).summary;
-    assert!(held.base_height_error_mean_m < 0.02, "{held:?}");
-    assert!(held.pitch_error_mean_rad < 0.05, "{held:?}");
+    let height_error = held.base_height_error_mean_m.expect("a pose command");
+    assert!(height_error < 0.02, "{held:?}");
+    assert!(
+        held.pitch_error_mean_rad.expect("a pose command") < 0.05,
+        "{held:?}"
+    );
     let ignored = run(
         &rig_scenario(&["command.schedule[0].base_height_m=0.36"]),
         2.0,
     )
     .summary;
-    let own_height_m = 0.36 - ignored.base_height_error_mean_m;
+    let ignored_error = ignored.base_height_error_mean_m.expect("a pose command");
+    let own_height_m = 0.36 - ignored_error;
     assert!(
-        ignored.base_height_error_mean_m > 0.04 && own_height_m > 0.28 && own_height_m < 0.31,
+        ignored_error > 0.04 && own_height_m > 0.28 && own_height_m < 0.31,
         "{ignored:?}"
     );
+    // without a height or pitch in the schedule there is no pose error to report
+    let walk = run(&rig_scenario(&[]), 0.5).summary;
+    assert_eq!(walk.base_height_error_mean_m, None, "{walk:?}");
+    assert_eq!(walk.pitch_error_mean_rad, None, "{walk:?}");
 }

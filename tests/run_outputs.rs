@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SUMMARY_KEYS: [&str; 17] = [
+const SUMMARY_KEYS: [&str; 16] = [
     "duration_s",
     "fell",
     "mean_power_w",
@@ -18,8 +18,7 @@ const SUMMARY_KEYS: [&str; 17] = [
     "mean_winding_power_w",
     "velocity_error_mean_mps",
     "velocity_error_std_mps",
-    "base_height_error_mean_m",
-    "pitch_error_mean_rad",
+    "forward_velocity_mean_mps",
     "yaw_rate_error_mean_radps",
     "max_radial_offset_m",
     "max_radial_error_n",
@@ -89,6 +88,11 @@ fn run_writes_summary_timeseries_and_recording() {
         assert!(timing.get(key).is_some(), "timing lacks {key}");
         assert!(summary.get(key).is_none(), "summary has timing key {key}");
     }
+    // the rig walk commands no base height or pitch: no pose errors
+    assert!(
+        summary.get("base_height_error_mean_m").is_none(),
+        "{summary}"
+    );
     assert_eq!(summary["duration_s"].as_f64(), Some(0.4));
     assert!(summary["mean_offload_n"].as_f64().expect("number") > 100.0);
 
@@ -204,11 +208,22 @@ fn onnx_policy_from_the_scenario_runs() {
         env!("CARGO_MANIFEST_DIR"),
         "/robot/tests/fixtures/tiny_policy.onnx"
     );
+    // a policy scenario of its own: the walk scenario's `policy_rate_hz` and
+    // `action_scale` have no effect for a policy and are refused with it
+    std::fs::create_dir_all(&out).expect("temp folder");
+    let scenario = out.join("policy.toml");
+    std::fs::write(
+        &scenario,
+        "[environment]\nmode = \"ideal\"\ngravity_mps2 = 1.62\n[controller]\nkind = \"policy\"\n",
+    )
+    .expect("scenario");
     let run_with_preset = |preset: &str| {
         std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
-            .args(["run", "--no-record", "--duration-s", "0.2", "--out"])
+            .arg("run")
+            .arg(&scenario)
+            .args(["--no-record", "--duration-s", "0.2", "--out"])
             .arg(&out)
-            .args(["--set", "controller.kind=\"policy\"", "--set"])
+            .arg("--set")
             .arg(format!("controller.policy.path=\"{fixture}\""))
             .arg("--set")
             .arg(format!("controller.policy.observation_preset=\"{preset}\""))

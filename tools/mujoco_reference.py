@@ -47,8 +47,9 @@ Policy conventions (read from unitree_rl_lab's deploy C++, `deploy/include/isaac
 Each seed starts from the default joint positions plus a uniform perturbation of
 +-`--joint-noise-rad` per joint, at the base height that puts the lowest
 collision point on the floor, and runs `--duration-s` at the command (vx, 0, 0).
-The forward velocity is the base velocity along its heading, averaged over
-[`--warmup-s`, `--duration-s`]. Reported: per-seed means, their mean and a 95 %
+The forward velocity is the base velocity along its heading, sampled at the end
+of each policy period and averaged over the second half of the run
+([`--warmup-s`, `--duration-s`]), as offload-twin's summary does. Reported: per-seed means, their mean and a 95 %
 Student-t interval, the falls.
 """
 
@@ -332,6 +333,13 @@ def run_seed(args, deploy, policy_joints, seed):
     fell_at = None
     start_xy = None
     for k in range(steps):
+        if k % decimation == 0 and k > 0 and k * args.dt_s > args.warmup_s + 1e-9:
+            # heading-frame forward velocity at the end of each policy period,
+            # as offload-twin samples it
+            w, x, y, z = data.qpos[3:7]
+            yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+            v = data.qvel[0:2]
+            v_fwd.append(math.cos(yaw) * v[0] + math.sin(yaw) * v[1])
         if k % decimation == 0:
             quat = data.qpos[3:7].copy()
             ang_b = data.qvel[3:6].copy()
@@ -371,11 +379,6 @@ def run_seed(args, deploy, policy_joints, seed):
             fell_at = (k + 1) * args.dt_s
         if k + 1 == warm:
             start_xy = data.qpos[0:2].copy()
-        if k + 1 > warm:
-            w, x, y, z = data.qpos[3:7]
-            yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-            v = data.qvel[0:2]
-            v_fwd.append(math.cos(yaw) * v[0] + math.sin(yaw) * v[1])
     mass = float(sum(model.body_mass))
     return {
         "seed": seed,
@@ -384,7 +387,8 @@ def run_seed(args, deploy, policy_joints, seed):
         "fell_at_s": fell_at,
         "total_mass_kg": mass,
         "dropped_mesh_collisions": dropped,
-        "initial_base_height_m": None,
+        "initial_base_height_m": float(2.0 - low),
+        "initial_joint_pos_rad": {policy_joints[i]: float(q0[i]) for i in range(n)},
     }
 
 
@@ -406,7 +410,7 @@ def main():
     p.add_argument("--seeds", type=int, default=8)
     p.add_argument("--first-seed", type=int, default=0)
     p.add_argument("--duration-s", type=float, default=20.0)
-    p.add_argument("--warmup-s", type=float, default=5.0)
+    p.add_argument("--warmup-s", type=float, default=None, help="start of the averaging window, s (default: half the run)")
     p.add_argument("--dt-s", type=float, default=0.005)
     p.add_argument("--drive", choices=["implicit", "explicit"], default="implicit")
     p.add_argument("--friction", type=float, default=0.8)
@@ -415,6 +419,8 @@ def main():
     p.add_argument("--policy-joints", default=None, help="comma-separated joint names in policy order")
     p.add_argument("--json", default=None, help="write the results here")
     args = p.parse_args()
+    if args.warmup_s is None:
+        args.warmup_s = 0.5 * args.duration_s
 
     deploy = read_deploy(args.deploy)
     tree = ET.parse(args.urdf).getroot()

@@ -207,6 +207,11 @@ pub struct RobotModel {
     pub frames: Vec<Frame>,
     /// Default joint positions, one per actuated joint (rad or m).
     pub default_q: Vec<f64>,
+    /// The links (or frames of merged links) that are the robot's feet: the
+    /// bodies whose floor contacts the gait metrics and contact outputs
+    /// report. Empty (the default): every leaf link.
+    #[serde(default)]
+    pub feet: Vec<String>,
 }
 
 /// Inertia of a point mass `m` at offset `r` from a reference point: m (|r|² I − r rᵀ).
@@ -291,6 +296,7 @@ impl RobotModel {
             joints,
             frames,
             default_q,
+            feet: Vec::new(),
         };
         if model.default_q.len() != model.num_actuated() {
             model.default_q = model
@@ -374,7 +380,39 @@ impl RobotModel {
         out
     }
 
-    /// Leaf links (no child joint) other than the base: the feet of a legged robot.
+    /// The feet as link indices: the declared [`RobotModel::feet`] (a name of
+    /// a link merged into its parent counts as that parent), else the leaf
+    /// links. Unknown names are skipped; [`RobotModel::set_feet`] refuses them.
+    pub fn foot_links(&self) -> Vec<usize> {
+        if self.feet.is_empty() {
+            return self.leaf_links();
+        }
+        let mut out = Vec::new();
+        for name in &self.feet {
+            let link = self
+                .link_index(name)
+                .or_else(|| self.frame(name).map(|f| f.link));
+            if let Some(l) = link
+                && !out.contains(&l)
+            {
+                out.push(l);
+            }
+        }
+        out
+    }
+
+    /// Declare the feet by link (or merged-link frame) name.
+    pub fn set_feet(&mut self, names: &[String]) -> Result<(), ModelError> {
+        for name in names {
+            if self.link_index(name).is_none() && self.frame(name).is_none() {
+                return Err(ModelError::UnknownLink(name.clone()));
+            }
+        }
+        self.feet = names.to_vec();
+        Ok(())
+    }
+
+    /// Leaf links (no child joint) other than the base.
     pub fn leaf_links(&self) -> Vec<usize> {
         let mut has_child = vec![false; self.links.len()];
         for j in &self.joints {

@@ -80,13 +80,6 @@ pub fn summary_table(s: &Summary) -> String {
             ),
         ),
         (
-            "pose error",
-            format!(
-                "height {:.4} m, pitch {:.4} rad, yaw rate {:.3} rad/s (means)",
-                s.base_height_error_mean_m, s.pitch_error_mean_rad, s.yaw_rate_error_mean_radps
-            ),
-        ),
-        (
             "effective gravity",
             format!(
                 "{} (target {:.3})",
@@ -95,6 +88,28 @@ pub fn summary_table(s: &Summary) -> String {
             ),
         ),
     ];
+    rows.insert(
+        5,
+        (
+            "forward velocity",
+            format!(
+                "{:.3} m/s (mean of the second half)",
+                s.forward_velocity_mean_mps
+            ),
+        ),
+    );
+    if let (Some(h), Some(p)) = (s.base_height_error_mean_m, s.pitch_error_mean_rad) {
+        rows.insert(
+            6,
+            (
+                "pose error",
+                format!(
+                    "height {h:.4} m, pitch {p:.4} rad, yaw rate {:.3} rad/s (means)",
+                    s.yaw_rate_error_mean_radps
+                ),
+            ),
+        );
+    }
     if s.mode == "rig" {
         rows.extend([
             (

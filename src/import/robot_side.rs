@@ -197,66 +197,6 @@ pub struct Plan {
     pub notes: Vec<String>,
 }
 
-/// Height above the floor of a link's lowest collision point (any shape), m.
-pub fn lowest_point_z(
-    model: &RobotModel,
-    poses: &[nalgebra::Isometry3<f64>],
-    link: usize,
-) -> Option<f64> {
-    use robot::model::Geometry;
-    let mut lowest: Option<f64> = None;
-    for shape in &model.links[link].collisions {
-        let w = poses[link] * shape.link_from_shape;
-        let c = w.translation.vector;
-        let z = match shape.geometry {
-            Geometry::Sphere { radius_m } => c.z - radius_m,
-            Geometry::Box { size_m } => {
-                let r = w.rotation.to_rotation_matrix();
-                let m = r.matrix();
-                c.z - 0.5 * (0..3).map(|k| m[(2, k)].abs() * size_m[k]).sum::<f64>()
-            }
-            Geometry::Cylinder { radius_m, length_m } => {
-                let axis = w.rotation * nalgebra::Vector3::z();
-                let radial = (1.0 - axis.z * axis.z).max(0.0).sqrt();
-                c.z - 0.5 * length_m * axis.z.abs() - radius_m * radial
-            }
-        };
-        lowest = Some(lowest.map_or(z, |l: f64| l.min(z)));
-    }
-    lowest
-}
-
-/// Leaf links whose lowest point is within this of the robot's lowest leaf point at the initial pose, m.
-pub const FOOT_HEIGHT_TOLERANCE_M: f64 = 0.02;
-
-/// The default feet of a (merged) model at joint positions `q`: the leaf
-/// links with collision shapes whose lowest point lies within
-/// [`FOOT_HEIGHT_TOLERANCE_M`] of the lowest such point (a humanoid's hands
-/// hang higher than its feet); and the base height that puts that lowest
-/// point on the floor.
-pub fn default_feet(merged: &RobotModel, q: &[f64]) -> Result<(Vec<usize>, f64), String> {
-    let poses = merged.link_poses(q).map_err(|e| e.to_string())?;
-    let leaves: Vec<usize> = (1..merged.links.len())
-        .filter(|&l| !merged.joints.iter().any(|j| j.parent == l))
-        .collect();
-    let lows: Vec<(usize, f64)> = leaves
-        .iter()
-        .filter_map(|&l| lowest_point_z(merged, &poses, l).map(|z| (l, z)))
-        .collect();
-    let Some(min) = lows.iter().map(|(_, z)| *z).reduce(f64::min) else {
-        return Err("no leaf link has a collision shape to stand on".into());
-    };
-    let all_min = (0..merged.links.len())
-        .filter_map(|l| lowest_point_z(merged, &poses, l))
-        .fold(min, f64::min);
-    let feet = lows
-        .iter()
-        .filter(|(_, z)| *z <= min + FOOT_HEIGHT_TOLERANCE_M)
-        .map(|(l, _)| *l)
-        .collect();
-    Ok((feet, -all_min))
-}
-
 fn per_joint(
     values: &JointValues,
     what: &str,
@@ -603,8 +543,8 @@ pub fn plan(
 
     // feet and the start height
     let merged = robot.model.merged();
-    let (feet, standing_height_m) =
-        default_feet(&merged, &initial_pos_rad).map_err(|m| ImportError::Robot {
+    let (feet, standing_height_m) = crate::sim::build::default_feet(&merged, &initial_pos_rad)
+        .map_err(|m| ImportError::Robot {
             path: robot.path.clone(),
             message: m,
         })?;

@@ -157,7 +157,11 @@ impl CommandParams {
     }
 
     /// Fill every field of every entry with the value in force there.
+    /// The base height and pitch are filled in only when some entry gives
+    /// one of them (a pose command); otherwise they stay out, and the pose
+    /// errors are not reported.
     pub(crate) fn resolve(&mut self) {
+        let pose = self.has_pose_command();
         let mut command = BaseCommand::default();
         for entry in &mut self.schedule {
             command = entry.over(command);
@@ -166,10 +170,17 @@ impl CommandParams {
                 vx_mps: Some(command.vx_mps),
                 vy_mps: Some(command.vy_mps),
                 yaw_rate_radps: Some(command.yaw_rate_radps),
-                base_height_m: Some(command.base_height_m),
-                pitch_rad: Some(command.pitch_rad),
+                base_height_m: pose.then_some(command.base_height_m),
+                pitch_rad: pose.then_some(command.pitch_rad),
             };
         }
+    }
+
+    /// Whether any entry commands a base height or pitch.
+    pub fn has_pose_command(&self) -> bool {
+        self.schedule
+            .iter()
+            .any(|e| e.base_height_m.is_some() || e.pitch_rad.is_some())
     }
 
     pub(crate) fn check(&self, c: &mut Checker) {

@@ -23,8 +23,33 @@ pub enum ControllerKind {
 }
 
 /// How a joint target becomes a torque: the robot crate's actuator model,
-/// used as it is (`explicit`, the default, or `implicit`).
+/// used as it is (`explicit` or `implicit`; the default depends on the
+/// controller, see [`ControllerParams::actuator`]).
 pub use robot::actuator::ActuatorModel;
+
+/// Which gravity torques the actuator layer feeds forward to the joints,
+/// τ_ff = g_legs(q) for a gravity g_c along −z.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GravityCompensation {
+    /// None (g_c = 0). The default for a policy in mode `ideal`: Isaac Lab
+    /// trains without a feed-forward, the robot feels the gravity it was
+    /// trained at.
+    None,
+    /// The gravity the legs feel beyond the target, g_c = g_E − g_target in
+    /// mode `rig` (the rig lifts the base only, the legs feel Earth while the
+    /// policy was trained at the target); 0 in mode `ideal` and when
+    /// `rig.switches.legs_feel_earth_gravity` is off. The default for a policy
+    /// in mode `rig`.
+    Excess,
+    /// All the gravity the legs feel: g_E in mode `rig` (legs feel Earth),
+    /// the target otherwise. The seed paper's deployment (Arm, Fischer et al.,
+    /// "Energy-Efficient Learning-Based Control of a Legged Robot in Multiple
+    /// Gravity Environments", sec. on the hardware: the legs' gravity torques
+    /// are fed forward); what the built-in `walk`, `pose` and `hold`
+    /// controllers expect, and their default.
+    Full,
+}
 
 /// `[controller.policy]`: a learned policy, as the robot crate declares it
 /// (ONNX path, observation layout, joint order, action scale and offset, PD
@@ -34,57 +59,135 @@ pub use robot::control::policy::PolicyParams;
 /// Highest control rate accepted, Hz.
 pub const MAX_POLICY_RATE_HZ: f64 = 1000.0;
 
+/// Default control rate of the built-in controllers, Hz (paper, MDP: actions at 50 Hz).
+pub const DEFAULT_RATE_HZ: f64 = 50.0;
+/// Default σ_a of the built-in controllers, rad (paper, MDP).
+pub const DEFAULT_ACTION_SCALE: f64 = 0.3;
+/// Default PD stiffness of the built-in controllers, N·m/rad (*estimate*: the
+/// paper does not give its gains; 30 N·m/rad holds a 15.65 kg quadruped with
+/// 0.5 m legs at Earth gravity within about 0.1 rad).
+pub const DEFAULT_KP_NM_PER_RAD: f64 = 30.0;
+/// Default PD damping of the built-in controllers, N·m·s/rad (*estimate*,
+/// about 0.1 of critical for the legs' inertia at kp = 30).
+pub const DEFAULT_KD_NMS_PER_RAD: f64 = 1.0;
+
 /// `[controller]`: the controller and its joint-level PD loop.
+///
+/// The fields `policy_rate_hz`, `action_scale`, `kp_nm_per_rad` and
+/// `kd_nms_per_rad` belong to the built-in controllers: a policy has its own
+/// (`[controller.policy]`), and giving them with `kind = "policy"` is an
+/// error, as is a `[controller.policy]` section for a built-in controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerParams {
     /// Which controller. Default `walk`.
     pub kind: ControllerKind,
-    /// Rate at which the controller sets new joint targets, Hz. Default 50
-    /// (paper, MDP: actions at 50 Hz). Allowed range (0, 1000], and
+    /// Rate at which a built-in controller sets new joint targets, Hz.
+    /// Default 50 (paper, MDP). Allowed range (0, 1000], and
     /// 1 / (rate · `sim.dt_s`) must be a whole number of physics steps.
-    pub policy_rate_hz: f64,
-    /// σ_a in q* = σ_a·a + q_def, rad per unit action. Default 0.3 (paper,
-    /// MDP). Allowed range (0, 2].
-    pub action_scale: f64,
-    /// How the PD law is applied. Default `explicit`.
-    pub actuator: ActuatorModel,
-    /// PD stiffness of every joint, N·m/rad. Default 30 (*estimate*: the
-    /// paper does not give its gains; 30 N·m/rad holds a 15.65 kg quadruped
-    /// with 0.5 m legs at Earth gravity within about 0.1 rad). Allowed range
-    /// [0, 10000].
-    pub kp_nm_per_rad: f64,
-    /// PD damping of every joint, N·m·s/rad. Default 1 (*estimate*, about 0.1
-    /// of critical for the legs' inertia at kp = 30). Allowed range [0, 1000].
-    pub kd_nms_per_rad: f64,
-    /// Feed the legs' gravity torques g(q) forward to the joints. Default
-    /// true (paper, MDP). In mode `rig` they are computed at Earth gravity,
-    /// since the rig offloads only the base.
-    pub leg_gravity_compensation: bool,
-    /// The policy, for `kind = "policy"`.
+    /// Not for a policy (its rate is `1 / (decimation × sim_dt_s)`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub policy_rate_hz: Option<f64>,
+    /// σ_a of the built-in controllers in q* = σ_a·a + q_def, rad per unit
+    /// action. Default 0.3 (paper, MDP). Allowed range (0, 2]. Not for a
+    /// policy (`[controller.policy] action_scale`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub action_scale: Option<f64>,
+    /// How the PD law is applied. Default `implicit` for a policy (Isaac
+    /// Lab's), `explicit` for the built-in controllers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorModel>,
+    /// PD stiffness of every joint for the built-in controllers, N·m/rad.
+    /// Default 30 (*estimate*). Allowed range [0, 10000]. Not for a policy.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp_nm_per_rad: Option<f64>,
+    /// PD damping of every joint for the built-in controllers, N·m·s/rad.
+    /// Default 1 (*estimate*). Allowed range [0, 1000]. Not for a policy.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kd_nms_per_rad: Option<f64>,
+    /// Which gravity torques are fed forward to the joints. Default `full`
+    /// for the built-in controllers (what they expect), for a policy `none`
+    /// in mode `ideal` and `excess` in mode `rig`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub leg_gravity_compensation: Option<GravityCompensation>,
+    /// The policy, for `kind = "policy"` only.
+    #[serde(skip_serializing_if = "is_default_policy")]
     pub policy: PolicyParams,
+}
+
+fn is_default_policy(p: &PolicyParams) -> bool {
+    *p == PolicyParams::default()
 }
 
 impl Default for ControllerParams {
     fn default() -> Self {
         ControllerParams {
             kind: ControllerKind::Walk,
-            policy_rate_hz: 50.0,
-            action_scale: 0.3,
-            actuator: ActuatorModel::Explicit,
-            kp_nm_per_rad: 30.0,
-            kd_nms_per_rad: 1.0,
-            leg_gravity_compensation: true,
+            policy_rate_hz: None,
+            action_scale: None,
+            actuator: None,
+            kp_nm_per_rad: None,
+            kd_nms_per_rad: None,
+            leg_gravity_compensation: None,
             policy: PolicyParams::default(),
         }
     }
 }
 
 impl ControllerParams {
+    /// Whether a learned policy drives the joints.
+    pub fn is_policy(&self) -> bool {
+        self.kind == ControllerKind::Policy
+    }
+
+    /// The control rate in force, Hz: the policy's `1 / (decimation × sim_dt_s)`,
+    /// or `policy_rate_hz` (default 50).
+    pub fn rate_hz(&self) -> f64 {
+        if self.is_policy() {
+            1.0 / self.policy.control_period_s()
+        } else {
+            self.policy_rate_hz.unwrap_or(DEFAULT_RATE_HZ)
+        }
+    }
+
+    /// σ_a of the built-in controllers, rad.
+    pub fn action_scale(&self) -> f64 {
+        self.action_scale.unwrap_or(DEFAULT_ACTION_SCALE)
+    }
+
+    /// The actuator mode in force.
+    pub fn actuator(&self) -> ActuatorModel {
+        self.actuator.unwrap_or(if self.is_policy() {
+            ActuatorModel::Implicit
+        } else {
+            ActuatorModel::Explicit
+        })
+    }
+
+    /// The built-in controllers' stiffness, N·m/rad.
+    pub fn kp_nm_per_rad(&self) -> f64 {
+        self.kp_nm_per_rad.unwrap_or(DEFAULT_KP_NM_PER_RAD)
+    }
+
+    /// The built-in controllers' damping, N·m·s/rad.
+    pub fn kd_nms_per_rad(&self) -> f64 {
+        self.kd_nms_per_rad.unwrap_or(DEFAULT_KD_NMS_PER_RAD)
+    }
+
+    /// The gravity compensation mode in force, for a run with or without the rig.
+    pub fn gravity_compensation(&self, rig: bool) -> GravityCompensation {
+        self.leg_gravity_compensation
+            .unwrap_or(match (self.is_policy(), rig) {
+                (false, _) => GravityCompensation::Full,
+                (true, false) => GravityCompensation::None,
+                (true, true) => GravityCompensation::Excess,
+            })
+    }
+
     /// Physics steps per control step for a physics step of `dt_s`, when
     /// 1 / (rate · dt) is a whole number (within 1e-6); `None` otherwise.
     pub fn steps_per_control(&self, dt_s: f64) -> Option<u32> {
-        let ratio = 1.0 / (self.policy_rate_hz * dt_s);
+        let ratio = 1.0 / (self.rate_hz() * dt_s);
         let whole = ratio.round();
         if ratio.is_finite()
             && whole >= 1.0
@@ -97,18 +200,54 @@ impl ControllerParams {
         }
     }
 
-    /// Join a relative policy path to `base_dir`.
-    pub(crate) fn resolve(&mut self, base_dir: &Path) {
+    /// Join a relative policy path to `base_dir`, and write out the defaults
+    /// of the fields that apply to the controller (so that `check` prints
+    /// them), for a run with or without the rig.
+    pub(crate) fn resolve(&mut self, base_dir: &Path, rig: bool) {
         if !self.policy.path.as_os_str().is_empty() {
             let joined = base_dir.join(&self.policy.path);
             self.policy.path = std::path::absolute(&joined).unwrap_or(joined);
         }
+        self.actuator = Some(self.actuator());
+        self.leg_gravity_compensation = Some(self.gravity_compensation(rig));
+        if !self.is_policy() {
+            self.policy_rate_hz = Some(self.rate_hz());
+            self.action_scale = Some(self.action_scale());
+            self.kp_nm_per_rad = Some(self.kp_nm_per_rad());
+            self.kd_nms_per_rad = Some(self.kd_nms_per_rad());
+        }
     }
 
     pub(crate) fn check(&self, c: &mut Checker, dt_s: f64) {
+        if self.is_policy() {
+            for (field, given) in [
+                ("controller.policy_rate_hz", self.policy_rate_hz.is_some()),
+                ("controller.action_scale", self.action_scale.is_some()),
+                ("controller.kp_nm_per_rad", self.kp_nm_per_rad.is_some()),
+                ("controller.kd_nms_per_rad", self.kd_nms_per_rad.is_some()),
+            ] {
+                if given {
+                    c.push(
+                        field,
+                        "has no effect for `kind = \"policy\"`: a policy's rate, action scale and \
+                         PD gains are in `[controller.policy]` (decimation × sim_dt_s, action_scale, \
+                         stiffness_nm_per_rad, damping_nms_per_rad); remove it",
+                    );
+                }
+            }
+        } else if !is_default_policy(&self.policy) {
+            c.push(
+                "controller.policy",
+                format!(
+                    "has no effect for `kind = \"{}\"`; remove the section or set `kind = \"policy\"`",
+                    kind_name(self.kind)
+                ),
+            );
+        }
+        let rate = self.rate_hz();
         c.open_closed(
             "controller.policy_rate_hz",
-            self.policy_rate_hz,
+            rate,
             0.0,
             MAX_POLICY_RATE_HZ,
             "Hz",
@@ -116,45 +255,49 @@ impl ControllerParams {
         // Only meaningful once both the rate and the step are in range; an
         // out-of-range step is reported by `[sim]` alone.
         let dt_valid = robot::WorldParams::DT_S.contains(dt_s);
-        if self.policy_rate_hz > 0.0
-            && self.policy_rate_hz <= MAX_POLICY_RATE_HZ
+        let field = if self.is_policy() {
+            "controller.policy.decimation"
+        } else {
+            "controller.policy_rate_hz"
+        };
+        if rate > 0.0
+            && rate <= MAX_POLICY_RATE_HZ
             && dt_valid
             && self.steps_per_control(dt_s).is_none()
         {
             c.push(
-                "controller.policy_rate_hz",
+                field,
                 format!(
-                    "value {} Hz is not a whole number of physics steps of sim.dt_s = {dt_s} s \
+                    "a control rate of {rate} Hz is not a whole number of physics steps of sim.dt_s = {dt_s} s \
                      (1 / (rate · dt) = {}); choose a rate that divides 1 / dt",
-                    self.policy_rate_hz,
-                    1.0 / (self.policy_rate_hz * dt_s)
+                    1.0 / (rate * dt_s)
                 ),
             );
         }
         c.open_closed(
             "controller.action_scale",
-            self.action_scale,
+            self.action_scale(),
             0.0,
             2.0,
             "rad",
         );
         c.closed(
             "controller.kp_nm_per_rad",
-            self.kp_nm_per_rad,
+            self.kp_nm_per_rad(),
             0.0,
             1e4,
             "N·m/rad",
         );
         c.closed(
             "controller.kd_nms_per_rad",
-            self.kd_nms_per_rad,
+            self.kd_nms_per_rad(),
             0.0,
             1e3,
             "N·m·s/rad",
         );
         check_policy(c, &self.policy);
         let path = &self.policy.path;
-        if self.kind == ControllerKind::Policy {
+        if self.is_policy() {
             if path.as_os_str().is_empty() {
                 c.push(
                     "controller.policy.path",
@@ -184,7 +327,7 @@ pub const MAX_OBSERVATION_VALUE: f64 = 1e6;
 /// `robot::control::policy::PolicyController::new` and the observation
 /// builder enforce, stated here so that `check` and `run` agree.
 fn check_policy(c: &mut Checker, p: &PolicyParams) {
-    use robot::control::joint_map::PerJoint;
+    use robot::control::joint_map::{MappedValues, OrderedValues, PerJoint};
     use robot::control::observation::{MAX_HISTORY_LENGTH, ObsTerm, Scale};
     let f = |name: &str| format!("controller.policy.{name}");
     c.closed_int(
@@ -214,7 +357,9 @@ fn check_policy(c: &mut Checker, p: &PolicyParams) {
     let per_joint =
         |c: &mut Checker, name: &str, v: &PerJoint, lo: f64, hi: f64, unit: &str| match v {
             PerJoint::Scalar(x) => c.closed(&f(name), *x, lo, hi, unit),
-            PerJoint::List(xs) => {
+            PerJoint::List(xs)
+            | PerJoint::Ordered(OrderedValues { values: xs, .. })
+            | PerJoint::Mapped(MappedValues { values: xs, .. }) => {
                 c.max_len(&f(name), xs.len(), MAX_POLICY_JOINTS);
                 for (i, x) in xs.iter().enumerate().take(MAX_POLICY_JOINTS) {
                     c.closed(&f(&format!("{name}[{i}]")), *x, lo, hi, unit);
@@ -296,6 +441,15 @@ fn check_policy(c: &mut Checker, p: &PolicyParams) {
     }
 }
 
+fn kind_name(kind: ControllerKind) -> &'static str {
+    match kind {
+        ControllerKind::Walk => "walk",
+        ControllerKind::Pose => "pose",
+        ControllerKind::Hold => "hold",
+        ControllerKind::Policy => "policy",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -320,5 +474,62 @@ mod tests {
         let mut c = Checker::default();
         params.check(&mut c, 0.002);
         assert_eq!(c.violations[0].field, "controller.policy.path");
+    }
+
+    #[test]
+    fn fields_without_effect_are_refused() {
+        let params = ControllerParams {
+            kind: ControllerKind::Policy,
+            policy_rate_hz: Some(50.0),
+            kp_nm_per_rad: Some(30.0),
+            ..Default::default()
+        };
+        let mut c = Checker::default();
+        params.check(&mut c, 0.002);
+        let fields: Vec<&str> = c.violations.iter().map(|v| v.field.as_str()).collect();
+        assert!(fields.contains(&"controller.policy_rate_hz"), "{fields:?}");
+        assert!(fields.contains(&"controller.kp_nm_per_rad"), "{fields:?}");
+        assert!(
+            c.violations[0].message.contains("no effect"),
+            "{}",
+            c.violations[0].message
+        );
+        let walk = ControllerParams {
+            policy: PolicyParams {
+                decimation: 2,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let mut c = Checker::default();
+        walk.check(&mut c, 0.002);
+        assert_eq!(c.violations[0].field, "controller.policy");
+    }
+
+    #[test]
+    fn policy_defaults_follow_isaac_lab() {
+        let mut policy = ControllerParams {
+            kind: ControllerKind::Policy,
+            ..Default::default()
+        };
+        assert_eq!(policy.actuator(), ActuatorModel::Implicit);
+        assert_eq!(
+            policy.gravity_compensation(false),
+            GravityCompensation::None
+        );
+        assert_eq!(
+            policy.gravity_compensation(true),
+            GravityCompensation::Excess
+        );
+        policy.resolve(Path::new("."), false);
+        // resolving writes out what applies, and nothing that does not
+        assert_eq!(policy.policy_rate_hz, None);
+        assert_eq!(
+            policy.leg_gravity_compensation,
+            Some(GravityCompensation::None)
+        );
+        let walk = ControllerParams::default();
+        assert_eq!(walk.actuator(), ActuatorModel::Explicit);
+        assert_eq!(walk.gravity_compensation(false), GravityCompensation::Full);
     }
 }

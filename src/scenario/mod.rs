@@ -35,7 +35,9 @@ use serde::{Deserialize, Serialize};
 
 pub use builtin::{BUILTIN_SCENARIOS, DEFAULT_SCENARIO};
 pub use command::{BaseCommand, CommandEntry, CommandParams};
-pub use controller::{ActuatorModel, ControllerKind, ControllerParams, PolicyParams};
+pub use controller::{
+    ActuatorModel, ControllerKind, ControllerParams, GravityCompensation, PolicyParams,
+};
 pub use environment::{EARTH_GRAVITY_MPS2, Environment, MOON_GRAVITY_MPS2};
 pub use error::{FieldError, FieldErrors, Location, ScenarioError, Violation};
 pub use output::OutputParams;
@@ -219,7 +221,8 @@ impl Scenario {
             self.name = default_name.to_owned();
         }
         self.robot.resolve(urdf_base);
-        self.controller.resolve(policy_base);
+        self.controller
+            .resolve(policy_base, self.environment.has_rig());
         self.command.resolve();
         self.output.resolve(&self.name);
     }
@@ -354,9 +357,10 @@ impl Scenario {
         toml::to_string_pretty(self)
     }
 
-    /// Control period, s: 1 / `controller.policy_rate_hz`.
+    /// Control period, s: 1 / the controller's rate (a policy's
+    /// `decimation × sim_dt_s`, else `controller.policy_rate_hz`).
     pub fn control_dt_s(&self) -> f64 {
-        1.0 / self.controller.policy_rate_hz
+        1.0 / self.controller.rate_hz()
     }
 
     /// Physics steps per control step (validated to be whole).

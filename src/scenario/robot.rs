@@ -2,6 +2,7 @@
 //! removed, ballast added, a simulation-side added mass), where the rig's
 //! rope is tied to it, and where it starts.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -77,11 +78,29 @@ pub struct RobotParams {
     /// Default 0; allowed range [0, 50].
     pub sim_added_mass_kg: f64,
     /// Height of the base origin above the floor at t = 0, m. Default: the
-    /// model's nominal standing height. Allowed range (0, 2].
+    /// built-in model's nominal standing height; for a URDF, the height that
+    /// puts the lowest collision point 1 mm above the floor at the initial
+    /// joint positions. Allowed range (0, 2].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_base_height_m: Option<f64>,
-    /// The link the rig's rope is tied to. Default `base`.
-    pub attachment_link: String,
+    /// Joint positions at t = 0, rad (m for prismatic joints), by joint name
+    /// or regular expression (matched in full, as Isaac Lab's
+    /// `init_state.joint_pos`); joints no key matches keep the model's
+    /// default (a URDF's: 0 clamped into the limits). They are also the
+    /// `hold` pose and the policy's default joint positions. Default: none.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub initial_joint_pos_rad: BTreeMap<String, f64>,
+    /// The feet: link names (or regular expressions over the link names),
+    /// whose floor contacts the gait metrics and contact outputs report.
+    /// Default: the leaf links whose lowest point at the initial pose lies
+    /// within 2 cm of the lowest one (so a humanoid's hands are not feet);
+    /// `run` and `check` print which.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feet: Option<Vec<String>>,
+    /// The link the rig's rope is tied to. Default: the model's root link
+    /// (`base` for the built-in robot).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub attachment_link: Option<String>,
     /// The rope's tie point in the attachment link's frame, m. Default
     /// [0, 0, 0]; each component in [−2, 2]. The paper moved it to the new
     /// centre of mass after removing the battery.
@@ -105,7 +124,9 @@ impl Default for RobotParams {
             ballast: Vec::new(),
             sim_added_mass_kg: 0.0,
             initial_base_height_m: None,
-            attachment_link: BASE_LINK.to_owned(),
+            initial_joint_pos_rad: BTreeMap::new(),
+            feet: None,
+            attachment_link: None,
             attachment_offset_m: [0.0; 3],
             contact: robot::ContactParams::default(),
         }
@@ -143,6 +164,16 @@ impl RobotParams {
         }
     }
 
+    /// The attachment link as written, or the built-in model's root `base`
+    /// (`None` for a URDF without one: its root link, known once loaded).
+    pub fn attachment_link_name(&self) -> Option<&str> {
+        match (&self.attachment_link, self.model()) {
+            (Some(name), _) => Some(name),
+            (None, RobotModel::Builtin(_)) => Some(BASE_LINK),
+            (None, RobotModel::Urdf(_)) => None,
+        }
+    }
+
     pub(crate) fn check(&self, c: &mut Checker) {
         if self.builtin.is_some() && self.urdf.is_some() {
             c.push(
@@ -162,13 +193,13 @@ impl RobotParams {
         for (i, link) in self.remove_links.iter().enumerate() {
             let field = format!("robot.remove_links[{i}]");
             c.non_blank(&field, link);
-            if link == BASE_LINK {
+            if link == BASE_LINK && matches!(self.model(), RobotModel::Builtin(_)) {
                 c.push(&field, "the base link cannot be removed");
             }
             if !seen.insert(link.as_str()) {
                 c.push(&field, format!("link `{link}` is listed twice"));
             }
-            if *link == self.attachment_link {
+            if Some(link.as_str()) == self.attachment_link_name() {
                 c.push(
                     &field,
                     format!("link `{link}` carries the rope (`robot.attachment_link`)"),
@@ -209,7 +240,27 @@ impl RobotParams {
                 "m",
             );
         }
-        c.non_blank("robot.attachment_link", &self.attachment_link);
+        if let Some(link) = &self.attachment_link {
+            c.non_blank("robot.attachment_link", link);
+        }
+        for (key, value) in &self.initial_joint_pos_rad {
+            let field = format!("robot.initial_joint_pos_rad.{key}");
+            c.non_blank(&field, key);
+            if !value.is_finite() {
+                c.push(&field, format!("value {value} is not a finite angle"));
+            }
+        }
+        if let Some(feet) = &self.feet {
+            if feet.is_empty() {
+                c.push(
+                    "robot.feet",
+                    "an empty list; leave the field out to find the feet automatically",
+                );
+            }
+            for (i, f) in feet.iter().enumerate() {
+                c.non_blank(&format!("robot.feet[{i}]"), f);
+            }
+        }
         check_offset(c, "robot.attachment_offset_m", self.attachment_offset_m);
         for (name, value, range) in self.contact.ranges() {
             c.range(&format!("robot.{name}"), value, &range);

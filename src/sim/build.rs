@@ -17,7 +17,7 @@ use robot::actuator::ActuatorParams;
 use robot::control::Controller;
 use robot::control::hold::{HoldController, HoldParams};
 use robot::control::runner::{ClosedLoop, RunnerParams};
-use robot::model::{Geometry, RobotModel};
+use robot::model::RobotModel;
 use robot::power::PowerParams;
 use robot::{RobotWorld, WorldParams, magnecko};
 
@@ -134,7 +134,104 @@ pub fn robot_model(scenario: &Scenario) -> Result<(RobotModel, bool), SimError> 
         }
         _ => {}
     }
+    apply_initial_joint_pos(&mut model, &scenario.robot.initial_joint_pos_rad)?;
+    apply_feet(&mut model, scenario.robot.feet.as_deref())?;
     Ok((model, builtin))
+}
+
+/// `robot.initial_joint_pos_rad` into the model's default joint positions
+/// (the state at t = 0, the hold pose, the policy's defaults).
+fn apply_initial_joint_pos(
+    model: &mut RobotModel,
+    table: &std::collections::BTreeMap<String, f64>,
+) -> Result<(), SimError> {
+    if table.is_empty() {
+        return Ok(());
+    }
+    let names: Vec<String> = model.actuated_joints().map(|j| j.name.clone()).collect();
+    let values =
+        robot::control::joint_map::resolve_by_name(table, &names, "robot.initial_joint_pos_rad")
+            .map_err(|e| build_error("robot.initial_joint_pos_rad", e.to_string()))?;
+    let limits: Vec<_> = model.actuated_joints().map(|j| j.limits).collect();
+    for (j, v) in values.into_iter().enumerate() {
+        let Some(v) = v else { continue };
+        if let (Some(lo), Some(hi)) = (limits[j].lower, limits[j].upper)
+            && !(lo - 1e-9..=hi + 1e-9).contains(&v)
+        {
+            return Err(build_error(
+                "robot.initial_joint_pos_rad",
+                format!(
+                    "joint `{}`: {v} rad is outside its range [{lo}, {hi}] rad",
+                    names[j]
+                ),
+            ));
+        }
+        model.default_q[j] = v;
+    }
+    Ok(())
+}
+
+/// `robot.feet` (names or regular expressions over link and frame names), or
+/// the default: the lowest leaf links at the initial pose.
+fn apply_feet(model: &mut RobotModel, feet: Option<&[String]>) -> Result<(), SimError> {
+    let names: Vec<String> = match feet {
+        Some(entries) => {
+            let candidates: Vec<String> = model
+                .links
+                .iter()
+                .map(|l| l.name.clone())
+                .chain(model.frames.iter().map(|f| f.name.clone()))
+                .collect();
+            let mut out = Vec::new();
+            for (i, entry) in entries.iter().enumerate() {
+                let field = format!("robot.feet[{i}]");
+                let matched: Vec<String> = if candidates.contains(entry) {
+                    vec![entry.clone()]
+                } else {
+                    let re = regex::Regex::new(&format!("^(?:{entry})$")).map_err(|e| {
+                        build_error(
+                            &field,
+                            format!(
+                                "`{entry}` is neither a link name nor a regular expression: {e}"
+                            ),
+                        )
+                    })?;
+                    candidates
+                        .iter()
+                        .filter(|c| re.is_match(c))
+                        .cloned()
+                        .collect()
+                };
+                if matched.is_empty() {
+                    return Err(build_error(
+                        field,
+                        format!(
+                            "`{entry}` names no link of the robot (links: {})",
+                            model
+                                .links
+                                .iter()
+                                .map(|l| l.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ));
+                }
+                out.extend(matched);
+            }
+            out
+        }
+        None => {
+            let merged = model.merged();
+            let (feet, _) = default_feet(&merged, &model.default_q)
+                .map_err(|m| build_error("robot.feet", m))?;
+            feet.into_iter()
+                .map(|l| merged.links[l].name.clone())
+                .collect()
+        }
+    };
+    model
+        .set_feet(&names)
+        .map_err(|e| build_error("robot.feet", e.to_string()))
 }
 
 /// The attachment link (index in `model`) and the tie point in its frame.
@@ -143,7 +240,11 @@ fn attachment_in_model(
     model: &RobotModel,
     scenario: &Scenario,
 ) -> Result<(usize, Vector3<f64>), SimError> {
-    let name = &scenario.robot.attachment_link;
+    let name = scenario
+        .robot
+        .attachment_link
+        .as_deref()
+        .unwrap_or(&model.links[0].name);
     let offset = Vector3::from(scenario.robot.attachment_offset_m);
     if let Some(link) = model.link_index(name) {
         return Ok((link, offset));
@@ -162,38 +263,79 @@ fn attachment_in_model(
     ))
 }
 
+/// Height above the floor of a link's lowest collision point (any shape), m.
+pub fn lowest_point_z(
+    model: &RobotModel,
+    poses: &[nalgebra::Isometry3<f64>],
+    link: usize,
+) -> Option<f64> {
+    use robot::model::Geometry;
+    let mut lowest: Option<f64> = None;
+    for shape in &model.links[link].collisions {
+        let w = poses[link] * shape.link_from_shape;
+        let c = w.translation.vector;
+        let z = match shape.geometry {
+            Geometry::Sphere { radius_m } => c.z - radius_m,
+            Geometry::Box { size_m } => {
+                let r = w.rotation.to_rotation_matrix();
+                let m = r.matrix();
+                c.z - 0.5 * (0..3).map(|k| m[(2, k)].abs() * size_m[k]).sum::<f64>()
+            }
+            Geometry::Cylinder { radius_m, length_m } => {
+                let axis = w.rotation * nalgebra::Vector3::z();
+                let radial = (1.0 - axis.z * axis.z).max(0.0).sqrt();
+                c.z - 0.5 * length_m * axis.z.abs() - radius_m * radial
+            }
+        };
+        lowest = Some(lowest.map_or(z, |l: f64| l.min(z)));
+    }
+    lowest
+}
+
+/// Leaf links whose lowest point is within this of the robot's lowest leaf point at the initial pose, m.
+pub const FOOT_HEIGHT_TOLERANCE_M: f64 = 0.02;
+
+/// The default feet of a (merged) model at joint positions `q`: the leaf
+/// links with collision shapes whose lowest point lies within
+/// [`FOOT_HEIGHT_TOLERANCE_M`] of the lowest such point (a humanoid's hands
+/// hang higher than its feet); and the base height that puts that lowest
+/// point on the floor.
+pub fn default_feet(merged: &RobotModel, q: &[f64]) -> Result<(Vec<usize>, f64), String> {
+    let poses = merged.link_poses(q).map_err(|e| e.to_string())?;
+    let leaves: Vec<usize> = (1..merged.links.len())
+        .filter(|&l| !merged.joints.iter().any(|j| j.parent == l))
+        .collect();
+    let lows: Vec<(usize, f64)> = leaves
+        .iter()
+        .filter_map(|&l| lowest_point_z(merged, &poses, l).map(|z| (l, z)))
+        .collect();
+    let Some(min) = lows.iter().map(|(_, z)| *z).reduce(f64::min) else {
+        return Err("no leaf link has a collision shape to stand on".into());
+    };
+    let all_min = (0..merged.links.len())
+        .filter_map(|l| lowest_point_z(merged, &poses, l))
+        .fold(min, f64::min);
+    let feet = lows
+        .iter()
+        .filter(|(_, z)| *z <= min + FOOT_HEIGHT_TOLERANCE_M)
+        .map(|(l, _)| *l)
+        .collect();
+    Ok((feet, -all_min))
+}
+
 /// Base height at which the robot's lowest collision point, at its default
 /// joint positions, is [`DROP_CLEARANCE_M`] above the floor.
 fn standing_height_m(model: &RobotModel) -> Result<f64, SimError> {
     let poses = model.link_poses(&model.default_q)?;
-    let mut lowest = f64::INFINITY;
-    for (link, pose) in model.links.iter().zip(&poses) {
-        for shape in &link.collisions {
-            let world_from_shape = pose * shape.link_from_shape;
-            let c = world_from_shape.translation.vector;
-            let z = match shape.geometry {
-                Geometry::Sphere { radius_m } => c.z - radius_m,
-                Geometry::Box { size_m } => {
-                    let r = world_from_shape.rotation.to_rotation_matrix();
-                    let m = r.matrix();
-                    c.z - 0.5 * (0..3).map(|k| m[(2, k)].abs() * size_m[k]).sum::<f64>()
-                }
-                Geometry::Cylinder { radius_m, length_m } => {
-                    let axis = world_from_shape.rotation * Vector3::z();
-                    let radial = (1.0 - axis.z * axis.z).max(0.0).sqrt();
-                    c.z - 0.5 * length_m * axis.z.abs() - radius_m * radial
-                }
-            };
-            lowest = lowest.min(z);
-        }
-    }
-    if lowest.is_finite() {
-        Ok(-lowest + DROP_CLEARANCE_M)
-    } else {
-        Err(build_error(
+    let lowest = (0..model.links.len())
+        .filter_map(|l| lowest_point_z(model, &poses, l))
+        .reduce(f64::min);
+    match lowest {
+        Some(z) => Ok(-z + DROP_CLEARANCE_M),
+        None => Err(build_error(
             "robot.initial_base_height_m",
             "the robot has no collision shapes to stand on; give the start height",
-        ))
+        )),
     }
 }
 
@@ -207,8 +349,8 @@ fn controller_for(
         ControllerKind::Hold => {
             let params = HoldParams {
                 q_hold_rad: None,
-                kp_nm_per_rad: Some(scenario.controller.kp_nm_per_rad),
-                kd_nms_per_rad: Some(scenario.controller.kd_nms_per_rad),
+                kp_nm_per_rad: Some(scenario.controller.kp_nm_per_rad()),
+                kd_nms_per_rad: Some(scenario.controller.kd_nms_per_rad()),
             };
             let c = HoldController::new(model, &params, &actuator).map_err(SimError::Control)?;
             Ok(Box::new(c))
@@ -256,11 +398,11 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     let c = &scenario.controller;
     let (robot_actuator, robot_power) = robot_joint_params(scenario);
     let actuator = ActuatorParams {
-        model: c.actuator,
-        kp_nm_per_rad: c.kp_nm_per_rad,
-        kd_nms_per_rad: c.kd_nms_per_rad,
-        policy_rate_hz: c.policy_rate_hz,
-        action_scale: c.action_scale,
+        model: c.actuator(),
+        kp_nm_per_rad: c.kp_nm_per_rad(),
+        kd_nms_per_rad: c.kd_nms_per_rad(),
+        policy_rate_hz: c.rate_hz(),
+        action_scale: c.action_scale(),
         ..robot_actuator
     };
     let world_params = WorldParams {
@@ -275,7 +417,9 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     };
     let height_m = match scenario.robot.initial_base_height_m {
         Some(h) => h,
-        None if builtin => magnecko::default_base_height_m() + DROP_CLEARANCE_M,
+        None if builtin && scenario.robot.initial_joint_pos_rad.is_empty() => {
+            magnecko::default_base_height_m() + DROP_CLEARANCE_M
+        }
         None => standing_height_m(&model)?,
     };
     let start = Isometry3::translation(0.0, 0.0, height_m);
@@ -285,7 +429,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     let legs = switches::legs_feel_earth_gravity(
         scenario.rig.switches.legs_feel_earth_gravity,
         scenario.environment.has_rig(),
-        c.leg_gravity_compensation,
+        c.gravity_compensation(scenario.environment.has_rig()),
         world.model(),
         rigged_mass_kg,
         target_gravity_mps2,

@@ -6,8 +6,13 @@
 //!   the paper's r_Joint and r_Winding (sum of joints), W;
 //! - velocity error: per control step, |v_cmd − v| of the planar (x, y)
 //!   velocity in the heading frame; its mean and standard deviation, m/s;
+//! - forward velocity: mean over the control steps of the second half of the
+//!   run of the base's velocity along its heading, m/s (the steady walk,
+//!   after the start);
 //! - pose errors (the base-pose task): means over the control steps of
 //!   |z_base − h_cmd|, |pitch − pitch_cmd| and |yaw rate − yaw rate_cmd|;
+//!   only for the `pose` controller or a schedule that commands a height
+//!   or pitch (absent from `summary.json` otherwise);
 //! - rig figures (`max_radial_offset_m`, `max_radial_error_n` = F_r,
 //!   `max_vertical_error_n` = |F_z|, offload = vertical rope force on the
 //!   robot): over every physics step; 0 without rig;
@@ -65,11 +70,15 @@ pub struct Summary {
     pub velocity_error_mean_mps: f64,
     /// Standard deviation of the planar velocity error, m/s.
     pub velocity_error_std_mps: f64,
+    /// Mean forward (heading-frame) velocity over the second half of the run, m/s.
+    pub forward_velocity_mean_mps: f64,
     /// Mean |base height − commanded base height| over the run, m (the
-    /// base-pose task's height tracking; the walk holds its own height).
-    pub base_height_error_mean_m: f64,
-    /// Mean |base pitch − commanded pitch| over the run, rad.
-    pub pitch_error_mean_rad: f64,
+    /// base-pose task's height tracking); only with a pose command.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_height_error_mean_m: Option<f64>,
+    /// Mean |base pitch − commanded pitch| over the run, rad; only with a pose command.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pitch_error_mean_rad: Option<f64>,
     /// Mean |yaw rate − commanded yaw rate| over the run, rad/s.
     pub yaw_rate_error_mean_radps: f64,
     /// Largest horizontal distance attachment – guide exit, m.
@@ -178,6 +187,9 @@ pub struct SummaryAccumulator {
     yaw_rate_error_sum_radps: f64,
     fall_time_s: Option<f64>,
     last_t_s: f64,
+    pose_applies: bool,
+    /// (t, forward velocity) per control step.
+    forward_velocity: Vec<(f64, f64)>,
 }
 
 impl SummaryAccumulator {
@@ -204,6 +216,9 @@ impl SummaryAccumulator {
             yaw_rate_error_sum_radps: 0.0,
             fall_time_s: None,
             last_t_s: 0.0,
+            pose_applies: scenario.controller.kind == crate::scenario::ControllerKind::Pose
+                || scenario.command.has_pose_command(),
+            forward_velocity: Vec::new(),
         }
     }
 
@@ -225,6 +240,7 @@ impl SummaryAccumulator {
             self.fall_time_s = Some(record.t_s);
         }
         self.last_t_s = record.t_s;
+        self.forward_velocity.push((record.t_s, record.actual[0]));
     }
 
     /// The summary, with the physics-step statistics of `sim` and the wall
@@ -267,8 +283,22 @@ impl SummaryAccumulator {
             mean_winding_power_w: self.winding_power_sum_w.map(|w| w / n),
             velocity_error_mean_mps: mean_error,
             velocity_error_std_mps: var.sqrt(),
-            base_height_error_mean_m: self.height_error_sum_m / n,
-            pitch_error_mean_rad: self.pitch_error_sum_rad / n,
+            forward_velocity_mean_mps: {
+                let half = 0.5 * self.last_t_s;
+                let late: Vec<f64> = self
+                    .forward_velocity
+                    .iter()
+                    .filter(|(t, _)| *t > half)
+                    .map(|(_, v)| *v)
+                    .collect();
+                if late.is_empty() {
+                    0.0
+                } else {
+                    late.iter().sum::<f64>() / late.len() as f64
+                }
+            },
+            base_height_error_mean_m: self.pose_applies.then(|| self.height_error_sum_m / n),
+            pitch_error_mean_rad: self.pose_applies.then(|| self.pitch_error_sum_rad / n),
             yaw_rate_error_mean_radps: self.yaw_rate_error_sum_radps / n,
             max_radial_offset_m: stats.max_radial_offset_m,
             max_radial_error_n: stats.max_radial_error_n,

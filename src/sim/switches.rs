@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use rig::spring::SpringParams;
 use robot::model::RobotModel;
 
-use crate::scenario::EARTH_GRAVITY_MPS2;
+use crate::scenario::{EARTH_GRAVITY_MPS2, GravityCompensation};
 
 /// An ideal upward force on one link at its centre of mass (mode `rig` with
 /// `switches.legs_feel_earth_gravity` off).
@@ -45,18 +45,20 @@ pub struct LegGravity {
 pub fn legs_feel_earth_gravity(
     on: bool,
     has_rig: bool,
-    leg_gravity_compensation: bool,
+    leg_gravity_compensation: GravityCompensation,
     model: &RobotModel,
     rigged_mass_kg: f64,
     target_gravity_mps2: f64,
 ) -> LegGravity {
     let legs_feel_earth = !has_rig || on;
-    let compensation_gravity_mps2 = if !leg_gravity_compensation {
-        0.0
-    } else if has_rig && legs_feel_earth {
-        EARTH_GRAVITY_MPS2
-    } else {
-        target_gravity_mps2
+    let compensation_gravity_mps2 = match leg_gravity_compensation {
+        GravityCompensation::None => 0.0,
+        GravityCompensation::Full if has_rig && legs_feel_earth => EARTH_GRAVITY_MPS2,
+        GravityCompensation::Full => target_gravity_mps2,
+        GravityCompensation::Excess if has_rig && legs_feel_earth => {
+            EARTH_GRAVITY_MPS2 - target_gravity_mps2
+        }
+        GravityCompensation::Excess => 0.0,
     };
     let mut link_lifts = Vec::new();
     if has_rig && !legs_feel_earth {

@@ -104,6 +104,22 @@ impl JointMap {
         &self.policy_joint_names
     }
 
+    /// Robot joint names in robot order.
+    pub fn robot_joint_names(&self) -> Vec<String> {
+        self.policy_index_of_robot
+            .iter()
+            .map(|&i| self.policy_joint_names[i].clone())
+            .collect()
+    }
+
+    /// Whether the policy's order is the robot's.
+    pub fn is_identity(&self) -> bool {
+        self.robot_index_of_policy
+            .iter()
+            .enumerate()
+            .all(|(i, &j)| i == j)
+    }
+
     /// Robot joint index of policy joint `i`.
     pub fn robot_index_of_policy(&self, i: usize) -> usize {
         self.robot_index_of_policy[i]
@@ -130,53 +146,166 @@ impl JointMap {
     }
 }
 
-/// A per-joint parameter given as one value for all joints, a list in policy
-/// joint order, or a table keyed by robot joint name.
+/// The order a per-joint list is written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointOrder {
+    /// The policy's joint order (`policy_joint_names`, Isaac Lab's articulation order).
+    Policy,
+    /// The robot model's joint order (depth-first from the base, siblings in file order).
+    Robot,
+}
+
+/// A list of per-joint values with the order it is written in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrderedValues {
+    /// One value per joint.
+    pub values: Vec<f64>,
+    /// The order of `values`.
+    pub order: JointOrder,
+}
+
+/// A list of per-motor values in a deploy file's SDK order, with its
+/// `joint_ids_map`: `joint_ids_map[i]` is the motor (index into `values`) of
+/// policy joint `i` (unitree_rl_lab's `deploy.yaml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MappedValues {
+    /// One value per motor, SDK order.
+    pub values: Vec<f64>,
+    /// The motor of each policy joint.
+    pub joint_ids_map: Vec<usize>,
+}
+
+/// A per-joint parameter: one value for all joints, a list (with its order
+/// when the policy's and the robot's orders differ), a list in a deploy
+/// file's SDK order with its `joint_ids_map`, or a table keyed by joint name
+/// or regular expression.
 ///
-/// In TOML: `action_scale = 0.3`, `action_scale = [0.3, 0.3, …]` or
-/// `[policy.stiffness_nm_per_rad] LF_HAA = 40.0 …`.
+/// In TOML: `action_scale = 0.3`; `action_scale = [0.3, …]` (only when the two
+/// orders agree); `{ values = [...], order = "policy" }` or `order = "robot"`;
+/// `{ values = [...], joint_ids_map = [...] }`; `{ ".*_knee" = 30.0, lf_hip = 40.0 }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum PerJoint {
     /// The same value for every joint.
     Scalar(f64),
-    /// One value per joint, in the policy's joint order.
+    /// One value per joint, without its order: accepted only when the
+    /// policy's joint order is the robot's.
     List(Vec<f64>),
-    /// One value per joint, keyed by robot joint name; every joint of the
-    /// policy must be named.
+    /// One value per joint in a stated order.
+    Ordered(OrderedValues),
+    /// One value per motor in SDK order, with the deploy file's `joint_ids_map`.
+    Mapped(MappedValues),
+    /// Keyed by joint name or regular expression (full match, as Isaac Lab's
+    /// `joint_names_expr`); every joint must be matched, none twice.
     ByName(BTreeMap<String, f64>),
+}
+
+/// Resolves a table keyed by joint names or regular expressions (matched in
+/// full) against `names`: the value of each joint, `None` where no key
+/// matches. A key that is exactly a joint's name names only that joint; a key
+/// that matches no joint, or a joint matched by two keys, is an error.
+pub fn resolve_by_name(
+    table: &BTreeMap<String, f64>,
+    names: &[String],
+    context: &str,
+) -> Result<Vec<Option<f64>>, ControlError> {
+    let mut out: Vec<Option<(&str, f64)>> = vec![None; names.len()];
+    for (key, value) in table {
+        let matched: Vec<usize> = if let Some(j) = names.iter().position(|n| n == key) {
+            vec![j]
+        } else {
+            let re = regex::Regex::new(&format!("^(?:{key})$")).map_err(|e| {
+                ControlError::InvalidParameter {
+                    name: format!("{context}.{key}"),
+                    value: key.clone(),
+                    allowed: format!("a joint name or a regular expression ({e})"),
+                }
+            })?;
+            (0..names.len())
+                .filter(|&j| re.is_match(&names[j]))
+                .collect()
+        };
+        if matched.is_empty() {
+            return Err(ControlError::UnknownJoint {
+                context: context.to_owned(),
+                name: key.clone(),
+                known: names.join(", "),
+            });
+        }
+        for j in matched {
+            if let Some((other, _)) = out[j] {
+                return Err(ControlError::InvalidParameter {
+                    name: context.to_owned(),
+                    value: format!("keys `{other}` and `{key}`"),
+                    allowed: format!("one key per joint; both match joint '{}'", names[j]),
+                });
+            }
+            out[j] = Some((key, *value));
+        }
+    }
+    Ok(out.into_iter().map(|o| o.map(|(_, v)| v)).collect())
 }
 
 impl PerJoint {
     /// Resolves the values in policy joint order. `name` is the parameter's
     /// name for error messages.
     pub fn resolve(&self, name: &str, map: &JointMap) -> Result<Vec<f64>, ControlError> {
+        let n = map.len();
         let values = match self {
-            PerJoint::Scalar(v) => vec![*v; map.len()],
+            PerJoint::Scalar(v) => vec![*v; n],
             PerJoint::List(values) => {
-                super::check_len(name, values, map.len())?;
+                super::check_len(name, values, n)?;
+                if !map.is_identity() {
+                    return Err(ControlError::InvalidParameter {
+                        name: name.to_owned(),
+                        value: format!("a list of {n} values without its order"),
+                        allowed: format!(
+                            "a list with its order, since the policy's joint order ({}) is not the robot's ({}): \
+                             {{ values = [...], order = \"policy\" }} or order = \"robot\", \
+                             {{ values = [...], joint_ids_map = [...] }} for a deploy file's SDK order, \
+                             a table by joint name, or one value",
+                            map.policy_joint_names().join(", "),
+                            map.robot_joint_names().join(", ")
+                        ),
+                    });
+                }
                 values.clone()
             }
-            PerJoint::ByName(table) => {
-                for key in table.keys() {
-                    if !map.policy_joint_names().iter().any(|n| n == key) {
-                        return Err(ControlError::UnknownJoint {
-                            context: name.to_owned(),
-                            name: key.clone(),
-                            known: map.policy_joint_names().join(", "),
+            PerJoint::Ordered(o) => {
+                super::check_len(name, &o.values, n)?;
+                match o.order {
+                    JointOrder::Policy => o.values.clone(),
+                    JointOrder::Robot => map.to_policy(&o.values)?,
+                }
+            }
+            PerJoint::Mapped(m) => {
+                super::check_len(name, &m.values, n)?;
+                super::check_len(&format!("{name}.joint_ids_map"), &m.joint_ids_map, n)?;
+                let mut seen = vec![false; n];
+                for (i, &s) in m.joint_ids_map.iter().enumerate() {
+                    if s >= n || std::mem::replace(&mut seen[s], true) {
+                        return Err(ControlError::InvalidParameter {
+                            name: format!("{name}.joint_ids_map[{i}]"),
+                            value: s.to_string(),
+                            allowed: format!("each motor index 0..{n} exactly once"),
                         });
                     }
                 }
-                map.policy_joint_names()
-                    .iter()
-                    .map(|joint| {
-                        table
-                            .get(joint)
-                            .copied()
-                            .ok_or_else(|| ControlError::MissingJoint {
-                                context: name.to_owned(),
-                                name: joint.clone(),
-                            })
+                m.joint_ids_map.iter().map(|&s| m.values[s]).collect()
+            }
+            PerJoint::ByName(table) => {
+                let names = map.policy_joint_names().to_vec();
+                resolve_by_name(table, &names, name)?
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, v)| {
+                        v.ok_or_else(|| ControlError::MissingJoint {
+                            context: name.to_owned(),
+                            name: names[i].clone(),
+                        })
                     })
                     .collect::<Result<Vec<_>, _>>()?
             }
@@ -252,5 +381,119 @@ mod tests {
             .resolve("action_scale", &map)
             .unwrap_err();
         assert!(err.to_string().contains("action_scale"), "{err}");
+    }
+
+    /// The order traps of issue #12: a list pasted without its order, a deploy
+    /// file's SDK-order gains, robot-order lists and regex tables.
+    #[test]
+    fn lists_need_their_order_when_the_orders_differ() {
+        let map = JointMap::from_names(&POLICY, &ROBOT).unwrap();
+        // a bare list is refused, naming both orders
+        let err = PerJoint::List(vec![1.0, 2.0, 3.0, 4.0])
+            .resolve("policy.stiffness_nm_per_rad", &map)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("policy.stiffness_nm_per_rad"), "{err}");
+        assert!(err.contains("order = \"policy\""), "{err}");
+        assert!(err.contains("lf_hip, rf_hip, lf_knee, rf_knee"), "{err}");
+        // ... and accepted when both orders are the same
+        let same = JointMap::identity(&ROBOT);
+        assert_eq!(
+            PerJoint::List(vec![1.0, 2.0, 3.0, 4.0])
+                .resolve("s", &same)
+                .unwrap(),
+            vec![1.0, 2.0, 3.0, 4.0]
+        );
+        // robot order: lf_hip 10, lf_knee 11, rf_hip 20, rf_knee 21 → policy order
+        let robot = PerJoint::Ordered(OrderedValues {
+            values: vec![10.0, 11.0, 20.0, 21.0],
+            order: JointOrder::Robot,
+        });
+        assert_eq!(
+            robot.resolve("s", &map).unwrap(),
+            vec![10.0, 20.0, 11.0, 21.0]
+        );
+        let policy = PerJoint::Ordered(OrderedValues {
+            values: vec![10.0, 20.0, 11.0, 21.0],
+            order: JointOrder::Policy,
+        });
+        assert_eq!(
+            policy.resolve("s", &map).unwrap(),
+            vec![10.0, 20.0, 11.0, 21.0]
+        );
+    }
+
+    #[test]
+    fn sdk_order_with_joint_ids_map() {
+        // motors numbered rf_hip, rf_knee, lf_hip, lf_knee (right leg first);
+        // policy joint i is motor joint_ids_map[i]
+        let map = JointMap::from_names(&POLICY, &ROBOT).unwrap();
+        let sdk = PerJoint::Mapped(MappedValues {
+            values: vec![20.0, 21.0, 10.0, 11.0],
+            joint_ids_map: vec![2, 0, 3, 1],
+        });
+        // policy order lf_hip, rf_hip, lf_knee, rf_knee
+        assert_eq!(
+            sdk.resolve("s", &map).unwrap(),
+            vec![10.0, 20.0, 11.0, 21.0]
+        );
+        let bad = PerJoint::Mapped(MappedValues {
+            values: vec![20.0, 21.0, 10.0, 11.0],
+            joint_ids_map: vec![2, 0, 2, 1],
+        });
+        let err = bad.resolve("s", &map).unwrap_err().to_string();
+        assert!(err.contains("s.joint_ids_map[2]"), "{err}");
+    }
+
+    #[test]
+    fn tables_take_names_and_regular_expressions() {
+        let map = JointMap::from_names(&POLICY, &ROBOT).unwrap();
+        let table: BTreeMap<String, f64> = [
+            (".*_knee".to_string(), 30.0),
+            ("lf_hip".into(), 40.0),
+            ("rf_hip".into(), 41.0),
+        ]
+        .into_iter()
+        .collect();
+        assert_eq!(
+            PerJoint::ByName(table).resolve("s", &map).unwrap(),
+            vec![40.0, 41.0, 30.0, 30.0]
+        );
+        let twice: BTreeMap<String, f64> = [
+            (".*_knee".to_string(), 30.0),
+            ("lf_.*".into(), 40.0),
+            ("rf_hip".into(), 1.0),
+        ]
+        .into_iter()
+        .collect();
+        let err = PerJoint::ByName(twice)
+            .resolve("s", &map)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("lf_knee"), "{err}");
+        let none: BTreeMap<String, f64> = [("knee".to_string(), 30.0)].into_iter().collect();
+        assert!(PerJoint::ByName(none).resolve("s", &map).is_err());
+    }
+
+    #[test]
+    fn toml_forms_deserialize_to_their_variants() {
+        #[derive(Deserialize)]
+        struct T {
+            a: PerJoint,
+            b: PerJoint,
+            c: PerJoint,
+            d: PerJoint,
+            e: PerJoint,
+        }
+        let t: T = serde_json::from_str(
+            r#"{"a": 1.5, "b": [1, 2], "c": {"values": [1, 2], "order": "robot"},
+                "d": {"values": [1, 2], "joint_ids_map": [1, 0]}, "e": {"x.*": 2}}"#,
+        )
+        .unwrap();
+        assert!(matches!(t.a, PerJoint::Scalar(_)));
+        assert!(matches!(t.b, PerJoint::List(_)));
+        assert!(matches!(t.c, PerJoint::Ordered(_)));
+        assert!(matches!(t.d, PerJoint::Mapped(_)));
+        assert!(matches!(t.e, PerJoint::ByName(_)));
     }
 }

@@ -300,7 +300,7 @@ fn insert_links(
     let poses = model.link_poses(setup.q0_rad)?;
     let mut bodies = Vec::new();
     let mut feet = Vec::new();
-    let leaves = model.leaf_links();
+    let leaves = model.foot_links();
     for (i, link) in model.links.iter().enumerate() {
         let world_from_link = setup.world_from_base * poses[i];
         let builder = if i == 0 && setup.fixed_base {

@@ -274,7 +274,7 @@ impl ReducedArticulation {
             limits: t.limits,
             floor: setup.floor,
             contact: setup.contact,
-            feet: model.leaf_links(),
+            feet: model.foot_links(),
             world_from_base: setup.world_from_base,
             u: vec![0.0; n],
             q: q0.to_vec(),
