@@ -1,5 +1,8 @@
-//! `offload-twin check FILE [--set PATH=VALUE]...`: validate a scenario and
-//! print it fully resolved, every default written out, as TOML.
+//! `offload-twin check FILE [--set PATH=VALUE]...`: validate a scenario, build
+//! everything `run` builds before the first step (robot, URDF repairs, ONNX
+//! policy and its widths, joint names and per-joint lists, feet, attachment,
+//! rig), and print the scenario fully resolved, every default written out, as
+//! TOML; what building noted (repairs, the feet found) goes to standard error.
 //!
 //! Exit code 0 when the scenario is valid, 2 (bad input) with the errors on
 //! standard error when it is not.
@@ -24,6 +27,15 @@ pub struct CheckArgs {
 /// source, then the resolved scenario as TOML.
 pub fn resolved_text(args: &CheckArgs) -> anyhow::Result<String> {
     let scenario = Scenario::open(Some(&args.file), &args.overrides.set)?;
+    // Everything `run` does before the first step: load the URDF (and repair
+    // it), open the ONNX policy and check its widths against the declared
+    // observation, check joint names and list lengths, resolve the feet and
+    // the attachment link. A scenario that passes here fails `run` only for
+    // what happens while stepping.
+    let built = crate::sim::build::build_sim(&scenario)?;
+    for note in &built.notes {
+        eprintln!("note: {note}");
+    }
     let mut text = format!(
         "# Scenario `{}` from {}, resolved: every default filled in.\n",
         scenario.name,

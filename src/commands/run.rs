@@ -171,6 +171,7 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
     };
     match sim::run_scenario(&scenario, &opts) {
         Ok(result) => {
+            crate::outln!("{}", setup_line(&result.notes));
             crate::out!("{}", summary_table(&result.summary));
             crate::out!("{files}");
             Ok((ExitCode::SUCCESS, out))
@@ -193,6 +194,16 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
             crate::errln!("error: {e}");
             Ok((ExitCode::from(1), out))
         }
+    }
+}
+
+/// One line summing up what building the run did (URDF repairs, feet,
+/// warnings), or that there was nothing to say.
+pub fn setup_line(notes: &[String]) -> String {
+    if notes.is_empty() {
+        "  set-up             no repairs, no warnings".to_owned()
+    } else {
+        format!("  set-up             {}", notes.join("; "))
     }
 }
 

@@ -124,7 +124,8 @@ figures! {
     MeanJointPowerW = "mean_joint_power_w", "W", Summary, Lower,
         "mean joint power r_Joint", |r| r.summary().mean_joint_power_w;
     MeanWindingPowerW = "mean_winding_power_w", "W", Summary, Lower,
-        "mean winding loss r_Winding", |r| r.summary().mean_winding_power_w.unwrap_or(f64::NAN);
+        "mean winding loss r_Winding (NaN: motor model not configured)",
+        |r| r.summary().mean_winding_power_w.unwrap_or(f64::NAN);
     VelocityErrorMeanMps = "velocity_error_mean_mps", "m/s", Summary, Lower,
         "planar velocity tracking error, mean", |r| r.summary().velocity_error_mean_mps;
     VelocityErrorStdMps = "velocity_error_std_mps", "m/s", Summary, Lower,

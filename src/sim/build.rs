@@ -49,6 +49,9 @@ pub struct BuiltSim {
     /// The robot model as the scenario modifies it, before fixed joints are
     /// merged (the figures' forward kinematics and joint limits).
     pub model: Arc<RobotModel>,
+    /// What building did that the user should know: URDF repairs, the feet
+    /// found, warnings; one line each.
+    pub notes: Vec<String>,
     /// The robot's closed loop (world + controller + actuator layer).
     pub closed_loop: ClosedLoop,
     /// The rig (mode `rig`), `None` in mode `ideal`.
@@ -92,11 +95,30 @@ pub fn robot_joint_params(scenario: &Scenario) -> (ActuatorParams, PowerParams) 
 /// The robot model as the scenario modifies it (before merging fixed
 /// joints), and whether it is the built-in Magnecko.
 pub fn robot_model(scenario: &Scenario) -> Result<(RobotModel, bool), SimError> {
+    robot_model_with_notes(scenario).map(|(model, builtin, _)| (model, builtin))
+}
+
+/// [`robot_model`] and what loading it did: the URDF's repairs (one line
+/// counting them by kind) and the feet, when found automatically.
+pub fn robot_model_with_notes(
+    scenario: &Scenario,
+) -> Result<(RobotModel, bool, Vec<String>), SimError> {
+    let mut notes = Vec::new();
     let (mut model, builtin) = match scenario.robot.model() {
         ScenarioRobot::Builtin(BuiltinRobot::Magnecko) => (magnecko::model(), true),
         ScenarioRobot::Urdf(path) => {
             let loaded = robot::urdf::load_urdf_file(path)
                 .map_err(|e| build_error("robot.urdf", format!("{}: {e}", path.display())))?;
+            if !loaded.warnings.is_empty() {
+                let lines: Vec<String> = loaded.warnings.iter().map(ToString::to_string).collect();
+                notes.push(format!(
+                    "URDF {}: {} (`offload-twin robot FILE` lists them)",
+                    path.file_name()
+                        .map(|f| f.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                    crate::import::robot_side::repair_summary(&lines)
+                ));
+            }
             (loaded.model, false)
         }
     };
@@ -136,7 +158,13 @@ pub fn robot_model(scenario: &Scenario) -> Result<(RobotModel, bool), SimError> 
     }
     apply_initial_joint_pos(&mut model, &scenario.robot.initial_joint_pos_rad)?;
     apply_feet(&mut model, scenario.robot.feet.as_deref())?;
-    Ok((model, builtin))
+    if scenario.robot.feet.is_none() && !builtin {
+        notes.push(format!(
+            "feet: {} (the lowest leaf links at the initial pose; set robot.feet to choose)",
+            model.feet.join(", ")
+        ));
+    }
+    Ok((model, builtin, notes))
 }
 
 /// `robot.initial_joint_pos_rad` into the model's default joint positions
@@ -391,7 +419,7 @@ fn controller_for(
 
 /// Build everything a coupled run needs from `scenario`.
 pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
-    let (model, builtin) = robot_model(scenario)?;
+    let (model, builtin, notes) = robot_model_with_notes(scenario)?;
     let world_gravity_mps2 = scenario.environment.world_gravity_mps2();
     let target_gravity_mps2 = scenario.environment.target_gravity_mps2();
     let rigged_mass_kg = model.mass_properties().total_mass_kg;
@@ -436,6 +464,9 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     );
     let compensation_g = legs.compensation_gravity_mps2;
     let link_lifts = legs.link_lifts;
+    // the attachment link is resolved in every mode, so that a wrong name
+    // fails `check` and an ideal run as well as a rig run
+    attachment_in_model(world.model(), scenario)?;
     let mut rig = None;
     let mut required_offload_n = 0.0;
     if scenario.environment.has_rig() {
@@ -482,6 +513,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
         world_gravity_mps2,
         target_gravity_mps2,
         required_offload_n,
+        notes,
     })
 }
 

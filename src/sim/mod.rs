@@ -216,6 +216,8 @@ pub struct RunResult {
     pub feet: Vec<Foot>,
     /// One record per control step (empty when `keep_series` is off).
     pub series: Vec<StepRecord>,
+    /// What building the run did: URDF repairs, the feet found, warnings.
+    pub notes: Vec<String>,
 }
 
 /// Run `scenario` as `opts` says: build it, step it for its duration, write
@@ -239,6 +241,7 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
     }
     let built = build_sim(scenario)?;
     let model = Arc::clone(&built.model);
+    let notes = built.notes.clone();
     let mut sim = CoupledSim::new(built, opts.limits)?;
     let joint_names = sim.joint_names();
     let foot_names = sim.foot_names();
@@ -332,6 +335,7 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
         model,
         feet,
         series,
+        notes,
     };
     match failure {
         None => Ok(result),
