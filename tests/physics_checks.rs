@@ -311,7 +311,12 @@ fn statics_switches_move_effective_gravity_as_predicted() {
         "Δg = {} vs {predicted}",
         g_on - g_off
     );
-    assert!(off_run.summary.mean_winding_power_w < on_run.summary.mean_winding_power_w);
+    let winding = |r: &RunResult| {
+        r.summary
+            .mean_winding_power_w
+            .expect("Magnecko's motor model")
+    };
+    assert!(winding(&off_run) < winding(&on_run));
 }
 
 #[test]

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use approx::assert_relative_eq;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use robot::control::joint_map::PerJoint;
+use robot::control::joint_map::{JointOrder, OrderedValues, PerJoint};
 use robot::control::observation::ObservationPreset;
 use robot::control::policy::{OnnxPolicy, PolicyController, PolicyParams};
 use robot::control::{ControlError, ControlInput, Controller, VelocityPoseCommand};
@@ -168,7 +168,11 @@ fn controller_builds_flat_observation_and_maps_actions_back() {
         policy_joint_names: policy_names.clone(),
         action_scale: PerJoint::Scalar(0.3),
         stiffness_nm_per_rad: PerJoint::Scalar(40.0),
-        damping_nms_per_rad: PerJoint::List((0..12).map(|i| 1.0 + i as f64).collect()),
+        // a list in policy order, stated (a bare list is refused: the orders differ)
+        damping_nms_per_rad: PerJoint::Ordered(OrderedValues {
+            values: (0..12).map(|i| 1.0 + i as f64).collect(),
+            order: JointOrder::Policy,
+        }),
         ..Default::default()
     };
     let mut controller = PolicyController::new(&params, &robot, &q_default_robot).unwrap();

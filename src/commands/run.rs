@@ -173,6 +173,19 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
         Ok(result) => {
             crate::outln!("{}", setup_line(&result.notes));
             crate::out!("{}", summary_table(&result.summary));
+            let s = &result.summary;
+            if s.mode == "rig" {
+                let off =
+                    (s.effective_gravity_mps2 - s.target_gravity_mps2) / s.target_gravity_mps2;
+                if off.abs() > crate::sim::build::GRAVITY_WARNING_FRACTION {
+                    ecrate::outln!(
+                        "warning: the effective gravity on the rig was {:.3} m/s², {:+.1} % off the target {:.3} m/s²",
+                        s.effective_gravity_mps2,
+                        100.0 * off,
+                        s.target_gravity_mps2
+                    );
+                }
+            }
             crate::out!("{files}");
             Ok((ExitCode::SUCCESS, out))
         }

@@ -361,7 +361,7 @@ pub fn plan(
             "{file} does not say which actuator model the policy was trained with: Isaac Lab's implicit actuator assumed (unitree_rl_lab's robots use ImplicitActuatorCfg)"
         ));
         notes.push(format!(
-            "{file} gives no armature and no joint friction: zero (the URDF's <dynamics>, if any, apply)"
+            "{file} gives no armature and no joint friction: zero (a URDF's <dynamics> is not read yet)"
         ));
     }
     for group in &export.actuators {

@@ -351,6 +351,30 @@ pub fn default_feet(merged: &RobotModel, q: &[f64]) -> Result<(Vec<usize>, f64),
     Ok((feet, -all_min))
 }
 
+/// Largest relative gap between the effective and the target gravity a run
+/// accepts without a warning (5 %).
+pub const GRAVITY_WARNING_FRACTION: f64 = 0.05;
+
+/// A warning when the gravity the rig leaves the robot, g_E − F/m for an
+/// offload pull F on the rigged mass m, is more than
+/// [`GRAVITY_WARNING_FRACTION`] off the target; `None` otherwise.
+pub fn gravity_warning(
+    rigged_mass_kg: f64,
+    pull_n: f64,
+    target_gravity_mps2: f64,
+) -> Option<String> {
+    let g = EARTH_GRAVITY_MPS2 - pull_n / rigged_mass_kg;
+    let off = (g - target_gravity_mps2) / target_gravity_mps2;
+    (off.abs() > GRAVITY_WARNING_FRACTION).then(|| {
+        format!(
+            "warning: the rig leaves {g:.2} m/s² on the robot as rigged ({rigged_mass_kg:.2} kg, offload {pull_n:.1} N), \
+             {:+.0} % off the target {target_gravity_mps2:.2} m/s²; an offload of {:.1} N would give the target",
+            100.0 * off,
+            rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2)
+        )
+    })
+}
+
 /// Base height at which the robot's lowest collision point, at its default
 /// joint positions, is [`DROP_CLEARANCE_M`] above the floor.
 fn standing_height_m(model: &RobotModel) -> Result<f64, SimError> {
@@ -419,7 +443,7 @@ fn controller_for(
 
 /// Build everything a coupled run needs from `scenario`.
 pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
-    let (model, builtin, notes) = robot_model_with_notes(scenario)?;
+    let (model, builtin, mut notes) = robot_model_with_notes(scenario)?;
     let world_gravity_mps2 = scenario.environment.world_gravity_mps2();
     let target_gravity_mps2 = scenario.environment.target_gravity_mps2();
     let rigged_mass_kg = model.mass_properties().total_mass_kg;
@@ -478,6 +502,15 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
             required_offload_n,
             legs.rope_share,
         );
+        let pull_n = match params.offload {
+            rig::params::OffloadKind::Counterweight => {
+                params.counterweight.mass_kg * params.counterweight.gravity_mps2
+            }
+            _ => params.spring.rated_total_force_n() / legs.rope_share.max(1e-9),
+        };
+        if let Some(w) = gravity_warning(rigged_mass_kg, pull_n, target_gravity_mps2) {
+            notes.push(w);
+        }
         let (attachment_link, attachment_in_link_m) = attachment_in_model(world.model(), scenario)?;
         let p = world.world_from_links()[attachment_link] * Point3::from(attachment_in_link_m);
         rig = Some(RigLink {
