@@ -143,7 +143,7 @@ fn assert_sane(s: &Scenario) {
     assert!(s.sim.dt_s.is_finite() && s.sim.dt_s > 0.0);
     assert!(s.sim.duration_s.is_finite() && s.sim.duration_s > 0.0);
     assert!(s.environment.target_gravity_mps2() > 0.0);
-    assert!(s.controller.policy_rate_hz.is_finite());
+    assert!(s.controller.rate_hz().is_finite());
     assert!(s.controller.policy.decimation >= 1);
     assert!(s.controller.policy.sim_dt_s.is_finite());
     if let Some(f) = s.calibration.base_footprint {

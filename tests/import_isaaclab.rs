@@ -237,7 +237,7 @@ fn imported_scenario_checks_and_runs_without_motor_data() {
         "{stdout}{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    assert!(stdout.contains("motor model not configured"), "{stdout}");
+    assert!(stdout.contains("winding loss not configured"), "{stdout}");
     assert!(!stdout.contains("winding 0"), "{stdout}");
     assert!(!stdout.contains("pose error"), "{stdout}");
     assert!(stdout.contains("set-up"), "{stdout}");
@@ -267,7 +267,7 @@ fn check_catches_what_run_would_refuse() {
         ),
         // an unknown joint name
         (
-            "not a joint of the robot",
+            "no actuated joint `elbow`",
             &["controller.policy.policy_joint_names[0]=\"elbow\""],
         ),
         // a list of the wrong length

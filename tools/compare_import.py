@@ -46,18 +46,25 @@ def main():
     p.add_argument("--vx", type=float, default=0.5)
     p.add_argument("--mujoco-dt-s", type=float, default=0.001)
     p.add_argument("--json", default=None)
+    p.add_argument("--mujoco-json", default=None,
+                   help="reuse the MuJoCo side of an earlier --json output (its seeds and starts) "
+                        "instead of running MuJoCo again")
     p.add_argument("twin_set", nargs="*", help="extra --set PATH=VALUE for the twin")
     args = p.parse_args()
 
     with tempfile.TemporaryDirectory() as tmp:
-        ref_json = os.path.join(tmp, "mujoco.json")
-        cmd = [sys.executable, os.path.join(HERE, "mujoco_reference.py"), "--urdf", args.urdf,
-               "--deploy", args.deploy, "--policy", args.policy, "--seeds", str(args.seeds),
-               "--duration-s", str(args.duration_s), "--vx", str(args.vx), "--dt-s", str(args.mujoco_dt_s),
-               "--json", ref_json]
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-        with open(ref_json) as f:
-            ref = json.load(f)
+        if args.mujoco_json:
+            with open(args.mujoco_json) as f:
+                ref = json.load(f)["mujoco"]
+        else:
+            ref_json = os.path.join(tmp, "mujoco.json")
+            cmd = [sys.executable, os.path.join(HERE, "mujoco_reference.py"), "--urdf", args.urdf,
+                   "--deploy", args.deploy, "--policy", args.policy, "--seeds", str(args.seeds),
+                   "--duration-s", str(args.duration_s), "--vx", str(args.vx),
+                   "--dt-s", str(args.mujoco_dt_s), "--json", ref_json]
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            with open(ref_json) as f:
+                ref = json.load(f)
         twin = []
         for r in ref["per_seed"]:
             out = os.path.join(tmp, f"twin-{r['seed']}")
@@ -76,7 +83,7 @@ def main():
             with open(os.path.join(out, "summary.json")) as f:
                 s = json.load(f)
             twin.append({"seed": r["seed"], "forward_velocity_mean_mps": s["forward_velocity_mean_mps"],
-                         "fell": s["fell"], "real_time_factor": s.get("real_time_factor")})
+                         "fell": s["fell"]})
             print(f"seed {r['seed']}: MuJoCo {r['mean_forward_velocity_mps']:.4f} m/s"
                   f" (fell {r['fell_at_s']}), twin {s['forward_velocity_mean_mps']:.4f} m/s (fell {s['fell']})",
                   flush=True)

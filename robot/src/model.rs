@@ -640,6 +640,7 @@ impl RobotModel {
             joints,
             frames,
             default_q: self.default_q.clone(),
+            feet: self.feet.clone(),
         }
     }
 }

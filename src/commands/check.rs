@@ -34,7 +34,7 @@ pub fn resolved_text(args: &CheckArgs) -> anyhow::Result<String> {
     // what happens while stepping.
     let built = crate::sim::build::build_sim(&scenario)?;
     for note in &built.notes {
-        eprintln!("note: {note}");
+        crate::errln!("note: {note}");
     }
     let mut text = format!(
         "# Scenario `{}` from {}, resolved: every default filled in.\n",

@@ -61,7 +61,7 @@ pub fn run(args: &ImportArgs) -> ExitCode {
         ImportSource::Isaaclab(a) => match isaaclab(a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
-                eprintln!("error: {e:#}");
+                crate::errln!("error: {}", crate::cli::error_text(&e));
                 ExitCode::from(2)
             }
         },
@@ -106,9 +106,9 @@ fn isaaclab(args: &IsaacLabArgs) -> anyhow::Result<()> {
     std::fs::write(&args.out, &imported.toml)
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", args.out.display()))?;
     for note in &imported.notes {
-        eprintln!("note: {note}");
+        crate::errln!("note: {note}");
     }
-    println!(
+    crate::outln!(
         "wrote {}; run it with `offload-twin run {}`",
         args.out.display(),
         args.out.display()

@@ -178,7 +178,7 @@ fn run_inner(args: &RunArgs) -> Result<(ExitCode, PathBuf), anyhow::Error> {
                 let off =
                     (s.effective_gravity_mps2 - s.target_gravity_mps2) / s.target_gravity_mps2;
                 if off.abs() > crate::sim::build::GRAVITY_WARNING_FRACTION {
-                    ecrate::outln!(
+                    crate::errln!(
                         "warning: the effective gravity on the rig was {:.3} m/s², {:+.1} % off the target {:.3} m/s²",
                         s.effective_gravity_mps2,
                         100.0 * off,

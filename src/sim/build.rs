@@ -250,11 +250,16 @@ fn apply_feet(model: &mut RobotModel, feet: Option<&[String]>) -> Result<(), Sim
         }
         None => {
             let merged = model.merged();
-            let (feet, _) = default_feet(&merged, &model.default_q)
-                .map_err(|m| build_error("robot.feet", m))?;
-            feet.into_iter()
-                .map(|l| merged.links[l].name.clone())
-                .collect()
+            if merged.links.len() < 2 {
+                // a single body (a hanging box): nothing to walk on, no feet
+                Vec::new()
+            } else {
+                let (feet, _) = default_feet(&merged, &model.default_q)
+                    .map_err(|m| build_error("robot.feet", m))?;
+                feet.into_iter()
+                    .map(|l| merged.links[l].name.clone())
+                    .collect()
+            }
         }
     };
     model
