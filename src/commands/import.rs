@@ -61,7 +61,7 @@ pub fn run(args: &ImportArgs) -> ExitCode {
         ImportSource::Isaaclab(a) => match isaaclab(a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
-                crate::errln!("error: {}", crate::cli::error_text(&e));
+                crate::errln!("error: {}", crate::console::error_text(&e));
                 ExitCode::from(2)
             }
         },
