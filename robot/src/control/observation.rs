@@ -306,6 +306,23 @@ impl<'a> ObservationFrame<'a> {
     }
 }
 
+/// How the terms' histories are laid out in the flat observation vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HistoryLayout {
+    /// Term by term, each term's history oldest first:
+    /// `[a(t−n+1) … a(t), b(t−n+1) … b(t)]` (Isaac Lab's `ObservationManager`
+    /// with per-term histories, `flatten_history_dim`; unitree_rl_lab's
+    /// deploy code). The default.
+    #[default]
+    TermMajor,
+    /// Step by step, oldest first, every term within a step:
+    /// `[a(t−n+1) b(t−n+1) … a(t) b(t)]` (a stacked frame of the whole
+    /// observation, as frame-stacking wrappers build it). Every term must then
+    /// have the same history length.
+    TimeMajor,
+}
+
 /// A validated term with its history buffer.
 #[derive(Debug, Clone)]
 struct TermBuffer {
@@ -339,14 +356,26 @@ pub struct ObservationBuilder {
     terms: Vec<TermBuffer>,
     joint_count: usize,
     dim: usize,
+    layout: HistoryLayout,
 }
 
 /// Longest history a term may declare, steps.
 pub const MAX_HISTORY_LENGTH: usize = 1000;
 
 impl ObservationBuilder {
-    /// Validates `specs` for a policy driving `joint_count` joints.
+    /// Validates `specs` for a policy driving `joint_count` joints, histories
+    /// term by term ([`HistoryLayout::TermMajor`]).
     pub fn new(specs: &[ObsTermSpec], joint_count: usize) -> Result<Self, ControlError> {
+        Self::with_layout(specs, joint_count, HistoryLayout::TermMajor)
+    }
+
+    /// Validates `specs` for a policy driving `joint_count` joints, with the
+    /// histories laid out as `layout` says.
+    pub fn with_layout(
+        specs: &[ObsTermSpec],
+        joint_count: usize,
+        layout: HistoryLayout,
+    ) -> Result<Self, ControlError> {
         if specs.is_empty() {
             return Err(ControlError::InvalidParameter {
                 name: "observation_terms".to_owned(),
@@ -406,11 +435,35 @@ impl ObservationBuilder {
                 history: VecDeque::with_capacity(history_length),
             });
         }
+        if layout == HistoryLayout::TimeMajor
+            && let Some(k) = terms
+                .iter()
+                .position(|t| t.history_length != terms[0].history_length)
+        {
+            return Err(ControlError::InvalidParameter {
+                name: format!(
+                    "observation_terms[{k}] ({}).history_length",
+                    terms[k].spec.term.name()
+                ),
+                value: terms[k].history_length.to_string(),
+                allowed: format!(
+                    "{} (history_layout = \"time_major\" stacks whole steps: every term needs the \
+                     history length of observation_terms[0]; 0 and 1 count as 1)",
+                    terms[0].history_length
+                ),
+            });
+        }
         Ok(Self {
             terms,
             joint_count,
             dim,
+            layout,
         })
+    }
+
+    /// The history layout.
+    pub fn layout(&self) -> HistoryLayout {
+        self.layout
     }
 
     /// Length of the flat observation vector.
@@ -439,7 +492,9 @@ impl ObservationBuilder {
         format!("{} = {}", parts.join(" + "), self.dim)
     }
 
-    /// Offset and length of each term in the flat vector, in order.
+    /// Offset and length of each term in the flat vector, in order, for the
+    /// term-major layout (in the time-major one a term with a history is not
+    /// one contiguous range).
     pub fn term_ranges(&self) -> Vec<(ObsTerm, std::ops::Range<usize>)> {
         let mut start = 0;
         self.terms
@@ -496,8 +551,23 @@ impl ObservationBuilder {
         out.reserve(self.dim);
         for (t, v) in self.terms.iter_mut().zip(values) {
             t.push(v);
-            for step in &t.history {
-                out.extend_from_slice(step);
+        }
+        match self.layout {
+            HistoryLayout::TermMajor => {
+                for t in &self.terms {
+                    for step in &t.history {
+                        out.extend_from_slice(step);
+                    }
+                }
+            }
+            HistoryLayout::TimeMajor => {
+                // every term has the same history length (checked in `with_layout`)
+                let n = self.terms.first().map_or(0, |t| t.history_length);
+                for k in 0..n {
+                    for t in &self.terms {
+                        out.extend_from_slice(&t.history[k]);
+                    }
+                }
             }
         }
         Ok(())
@@ -634,6 +704,52 @@ mod tests {
         b.compute(&frame_with(&cmd, w(9), &q, &q), &mut out)
             .unwrap();
         assert_eq!(out, [9.0, 19.0, 109.0].repeat(n));
+    }
+
+    #[test]
+    fn time_major_stacks_whole_steps_oldest_first() {
+        // two terms with a 3-step history: the IMU rate (3 values a step)
+        // and the joint positions (2 values a step)
+        let specs = [
+            ObsTermSpec::new(ObsTerm::ImuAngVelHistory).with_history(3),
+            ObsTermSpec::new(ObsTerm::JointPosAbs).with_history(3),
+        ];
+        let mut term_major = ObservationBuilder::new(&specs, 2).unwrap();
+        let mut time_major =
+            ObservationBuilder::with_layout(&specs, 2, HistoryLayout::TimeMajor).unwrap();
+        assert_eq!(time_major.dim(), term_major.dim());
+        let cmd = VelocityPoseCommand::default();
+        let w = |k: usize| Vector3::new(k as f64, 10.0 + k as f64, 100.0 + k as f64);
+        let q = |k: usize| [1000.0 + k as f64, 2000.0 + k as f64];
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for k in 1..=4 {
+            let qk = q(k);
+            term_major
+                .compute(&frame_with(&cmd, w(k), &qk, &qk), &mut a)
+                .unwrap();
+            time_major
+                .compute(&frame_with(&cmd, w(k), &qk, &qk), &mut b)
+                .unwrap();
+        }
+        // after 4 steps the window holds steps 2, 3, 4
+        let imu = |k: usize| [k as f64, 10.0 + k as f64, 100.0 + k as f64];
+        let term: Vec<f64> = (2..=4).flat_map(imu).chain((2..=4).flat_map(q)).collect();
+        let time: Vec<f64> = (2..=4)
+            .flat_map(|k| imu(k).into_iter().chain(q(k)))
+            .collect();
+        assert_eq!(a, term);
+        assert_eq!(b, time);
+        // unequal history lengths cannot be stacked step by step
+        let err = ObservationBuilder::with_layout(
+            &[
+                ObsTermSpec::new(ObsTerm::ImuAngVelHistory).with_history(3),
+                ObsTermSpec::new(ObsTerm::JointPosAbs),
+            ],
+            2,
+            HistoryLayout::TimeMajor,
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("observation_terms[1]"), "{err}");
     }
 
     #[test]

@@ -21,7 +21,9 @@ use tract_onnx::prelude::*;
 use tract_onnx::tract_hir::infer::Factoid;
 
 use super::joint_map::{JointMap, PerJoint};
-use super::observation::{ObsTermSpec, ObservationBuilder, ObservationFrame, ObservationPreset};
+use super::observation::{
+    HistoryLayout, ObsTermSpec, ObservationBuilder, ObservationFrame, ObservationPreset,
+};
 use super::{ControlError, ControlInput, Controller, JointTargets, check_len};
 
 type Plan = Arc<TypedRunnableModel>;
@@ -189,6 +191,9 @@ pub struct PolicyParams {
     /// The observation terms in order; when non-empty it replaces the
     /// preset. Default empty.
     pub observation_terms: Vec<ObsTermSpec>,
+    /// How the terms' histories are flattened: `term_major` (Isaac Lab's,
+    /// the default) or `time_major` (whole steps stacked, oldest first).
+    pub history_layout: HistoryLayout,
     /// The robot joint name of each policy joint, in the policy's joint
     /// order (the order of its action vector); every robot joint exactly
     /// once. Default empty: the policy uses the robot model's joint order.
@@ -226,6 +231,7 @@ impl Default for PolicyParams {
             path: PathBuf::new(),
             observation_preset: ObservationPreset::IsaacLabFlatVelocity,
             observation_terms: Vec::new(),
+            history_layout: HistoryLayout::TermMajor,
             policy_joint_names: Vec::new(),
             action_scale: PerJoint::Scalar(0.25),
             action_offset_rad: None,
@@ -347,7 +353,11 @@ impl PolicyController {
             .damping_nms_per_rad
             .resolve("policy.damping_nms_per_rad", &map)?;
         check_non_negative("policy.damping_nms_per_rad", &kd)?;
-        let observation = ObservationBuilder::new(&params.resolved_terms(), map.len())?;
+        let observation = ObservationBuilder::with_layout(
+            &params.resolved_terms(),
+            map.len(),
+            params.history_layout,
+        )?;
         let policy = OnnxPolicy::load(
             &params.path,
             observation.dim(),
