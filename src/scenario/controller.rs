@@ -29,7 +29,11 @@ pub use robot::actuator::ActuatorModel;
 
 /// Which gravity torques the actuator layer feeds forward to the joints,
 /// τ_ff = g_legs(q) for a gravity g_c along −z.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+///
+/// In a scenario: `"none"`, `"excess"` or `"full"`. The boolean of earlier
+/// versions is still read as what it meant: `true` is `"full"` (the legs'
+/// whole gravity fed forward), `false` is `"none"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GravityCompensation {
     /// None (g_c = 0). The default for a policy in mode `ideal`: Isaac Lab
@@ -49,6 +53,36 @@ pub enum GravityCompensation {
     /// are fed forward); what the built-in `walk`, `pose` and `hold`
     /// controllers expect, and their default.
     Full,
+}
+
+impl<'de> Deserialize<'de> for GravityCompensation {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = GravityCompensation;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "one of \"none\", \"excess\", \"full\" (or true = \"full\", false = \"none\")",
+                )
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Self::Value, E> {
+                Ok(if v {
+                    GravityCompensation::Full
+                } else {
+                    GravityCompensation::None
+                })
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                match v {
+                    "none" => Ok(GravityCompensation::None),
+                    "excess" => Ok(GravityCompensation::Excess),
+                    "full" => Ok(GravityCompensation::Full),
+                    _ => Err(E::unknown_variant(v, &["none", "excess", "full"])),
+                }
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 /// `[controller.policy]`: a learned policy, as the robot crate declares it
@@ -504,6 +538,23 @@ mod tests {
         let mut c = Checker::default();
         walk.check(&mut c, 0.002);
         assert_eq!(c.violations[0].field, "controller.policy");
+    }
+
+    #[test]
+    fn gravity_compensation_reads_modes_and_the_old_boolean() {
+        #[derive(Deserialize)]
+        struct T {
+            g: GravityCompensation,
+        }
+        let read = |v: &str| toml::from_str::<T>(&format!("g = {v}")).map(|t| t.g);
+        assert_eq!(read("\"none\"").unwrap(), GravityCompensation::None);
+        assert_eq!(read("\"excess\"").unwrap(), GravityCompensation::Excess);
+        assert_eq!(read("\"full\"").unwrap(), GravityCompensation::Full);
+        assert_eq!(read("true").unwrap(), GravityCompensation::Full);
+        assert_eq!(read("false").unwrap(), GravityCompensation::None);
+        let err = read("\"ful\"").unwrap_err().to_string();
+        assert!(err.contains("none") && err.contains("full"), "{err}");
+        assert!(read("1.0").is_err());
     }
 
     #[test]
