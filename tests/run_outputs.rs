@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SUMMARY_KEYS: [&str; 17] = [
+const SUMMARY_KEYS: [&str; 20] = [
     "duration_s",
     "fell",
     "mean_power_w",
@@ -18,6 +18,9 @@ const SUMMARY_KEYS: [&str; 17] = [
     "mean_winding_power_w",
     "velocity_error_mean_mps",
     "velocity_error_std_mps",
+    "settled_velocity_error_mean_mps",
+    "settled_velocity_error_std_mps",
+    "settled_mean_power_w",
     "base_height_error_mean_m",
     "pitch_error_mean_rad",
     "yaw_rate_error_mean_radps",

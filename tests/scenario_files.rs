@@ -327,6 +327,90 @@ fn set_overrides_a_value_and_is_validated_the_same_way() {
     }
 }
 
+/// `[controller.walk]` and `[controller.pose]`: each field validated with its
+/// range and unit at its line, settable with `--set`, and refused where the
+/// controller kind would ignore it.
+#[test]
+fn walk_and_pose_sections_are_validated_and_refused_for_other_kinds() {
+    let walk = format!(
+        "{BASE}\n[controller]\nkind = \"walk\"\n\n[controller.walk]\ngait_period_s = 0.05\n"
+    );
+    let error = field_error(Scenario::from_str(&walk, "w.toml", &[]));
+    assert_eq!(error.field, "controller.walk.gait_period_s");
+    assert_eq!(line_of(&error), Some(15));
+    let message = error.to_string();
+    assert!(message.contains("w.toml, line 15"), "{message}");
+    assert!(
+        message.contains("0.05") && message.contains("(0.1, 5] s"),
+        "{message}"
+    );
+
+    let set = |text: &str, args: &[&str]| {
+        let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        Scenario::from_str(text, "t.toml", &args)
+    };
+    let s = set(
+        BASE,
+        &[
+            "controller.walk.gait_period_s=0.6",
+            "controller.walk.base_height_m=0.4",
+        ],
+    )
+    .expect("valid overrides");
+    let params = s.controller.walk_params();
+    assert_eq!(
+        (params.gait_period_s, params.base_height_m),
+        (0.6, Some(0.4))
+    );
+    let error = field_error(set(BASE, &["controller.walk.step_height_m=-1"]));
+    assert_eq!(error.field, "controller.walk.step_height_m");
+    assert!(error.to_string().contains("(0, 0.3] m"), "{error}");
+    let error = field_error(set(BASE, &["controller.walk.gait_periods=1"]));
+    assert!(
+        error.message.contains("did you mean `gait_period_s`?"),
+        "{error}"
+    );
+
+    // Sections the kind would ignore are errors, not silently validated.
+    let error = field_error(set(
+        BASE,
+        &["controller.kind=hold", "controller.walk.gait_period_s=0.6"],
+    ));
+    assert_eq!(error.field, "controller.walk");
+    assert!(error.message.contains("kind = \"hold\""), "{error}");
+    let error = field_error(set(BASE, &["controller.pose.pitch_rate_limit_radps=2"]));
+    assert_eq!(error.field, "controller.pose");
+    assert!(error.message.contains("kind = \"walk\""), "{error}");
+    let error = field_error(set(
+        BASE,
+        &["controller.kind=pose", "controller.walk.base_height_m=0.4"],
+    ));
+    assert_eq!(error.field, "controller.walk.base_height_m");
+    let error = field_error(set(BASE, &["controller.walk.kp_nm_per_rad=10"]));
+    assert!(
+        error.message.contains("[controller] kp_nm_per_rad"),
+        "{error}"
+    );
+    let s = set(
+        BASE,
+        &[
+            "controller.kind=pose",
+            "controller.pose.pitch_rate_limit_radps=2",
+        ],
+    )
+    .expect("valid pose section");
+    assert_eq!(s.controller.pose_params().pitch_rate_limit_radps, 2.0);
+    let error = field_error(set(
+        BASE,
+        &[
+            "controller.kind=pose",
+            "controller.pose.height_rate_limit_mps=0",
+        ],
+    ));
+    assert_eq!(error.field, "controller.pose.height_rate_limit_mps");
+    assert!(error.to_string().contains("(0, 10] m/s"), "{error}");
+}
+
 fn check(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_offload-twin"))
         .arg("check")

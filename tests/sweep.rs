@@ -231,3 +231,46 @@ fn every_example_study_expands_to_valid_runs_with_known_plot_columns() {
     }
     assert_eq!(count, 5);
 }
+
+/// A study can sweep a parameter of the built-in walk: two gait periods give
+/// two gait frequencies, each ≈ 1 / period (a trot: one touchdown per foot per
+/// period).
+#[test]
+fn a_study_sweeping_the_walk_gait_period_changes_the_gait() {
+    let dir = temp_dir("walk-period");
+    let study = dir.join("period.toml");
+    std::fs::write(
+        &study,
+        r#"
+description = "walk gait period"
+base = "magnecko-earth-walk"
+set = ["sim.duration_s=4", "output.record=false"]
+[[axis]]
+path = "controller.walk.gait_period_s"
+values = [0.3, 0.6]
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let status = bin()
+        .args(["sweep", study.to_str().unwrap(), "--quiet", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let results = Results::read(&out.join(sweep::RESULTS_FILE), 1).unwrap();
+    assert_eq!(results.rows.len(), 2);
+    for row in &results.rows {
+        assert!(row.is_ok(), "run {} failed: {}", row.run_id, row.error);
+        let period: f64 = row.params[0].parse().unwrap();
+        let freq: f64 = results
+            .cell(row, "gait_frequency_hz")
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(
+            (freq * period - 1.0).abs() < 0.1,
+            "period {period} s: gait frequency {freq} Hz"
+        );
+    }
+}

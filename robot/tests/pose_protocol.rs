@@ -11,7 +11,7 @@
 //! robot steps in place, so the instantaneous yaw rate oscillates with the trot;
 //! the mean yaw rate over the segment (heading change / time) is checked too.
 
-use robot::control::pose::{PoseController, paper_protocol_command};
+use robot::control::pose::{PoseController, PoseParams, paper_protocol_command};
 use robot::control::runner::{ClosedLoop, LoopState, RunnerParams};
 use robot::control::walk::WalkParams;
 use robot::magnecko;
@@ -22,8 +22,13 @@ type Segments = [(f64, f64, f64, f64); 3];
 fn protocol(g: f64) -> (Segments, f64) {
     let params = magnecko::world_params(g);
     let world = magnecko::standing_world(params).expect("world");
-    let c =
-        PoseController::new(world.model(), WalkParams::default(), &params.actuator).expect("pose");
+    let c = PoseController::new(
+        world.model(),
+        WalkParams::default(),
+        PoseParams::default(),
+        &params.actuator,
+    )
+    .expect("pose");
     let mut lp =
         ClosedLoop::new(world, Box::new(c), RunnerParams::uniform_gravity(g)).expect("loop");
     let mut yaw_sum = 0.0;

@@ -80,6 +80,21 @@ pub fn summary_table(s: &Summary) -> String {
             ),
         ),
         (
+            "settled",
+            match (
+                s.settled_mean_power_w,
+                s.settled_velocity_error_mean_mps,
+                s.settled_velocity_error_std_mps,
+            ) {
+                (Some(p), Some(e), Some(sd)) => format!(
+                    "t > {} s: power {p:.2} W, velocity error {e:.4} m/s, spread {sd:.4} m/s \
+                     (walk criterion: both < 0.05)",
+                    crate::sim::metrics::SETTLE_S
+                ),
+                _ => "– (the run is no longer than the settling time)".to_owned(),
+            },
+        ),
+        (
             "pose error",
             format!(
                 "height {:.4} m, pitch {:.4} rad, yaw rate {:.3} rad/s (means)",

@@ -129,6 +129,15 @@ figures! {
         "planar velocity tracking error, mean", |r| r.summary().velocity_error_mean_mps;
     VelocityErrorStdMps = "velocity_error_std_mps", "m/s", Summary, Lower,
         "planar velocity tracking error, std", |r| r.summary().velocity_error_std_mps;
+    SettledVelocityErrorMeanMps = "settled_velocity_error_mean_mps", "m/s", Summary, Lower,
+        "planar velocity error after the 2 s settling, mean (walk criterion < 0.05)",
+        |r| r.summary().settled_velocity_error_mean_mps.unwrap_or(f64::NAN);
+    SettledVelocityErrorStdMps = "settled_velocity_error_std_mps", "m/s", Summary, Lower,
+        "planar velocity error vector after the 2 s settling, spread (walk criterion < 0.05)",
+        |r| r.summary().settled_velocity_error_std_mps.unwrap_or(f64::NAN);
+    SettledMeanPowerW = "settled_mean_power_w", "W", Summary, Lower,
+        "mean power r_Joint + r_Winding after the 2 s settling",
+        |r| r.summary().settled_mean_power_w.unwrap_or(f64::NAN);
     MaxRadialOffsetM = "max_radial_offset_m", "m", Summary, Lower,
         "largest radial offset r", |r| r.summary().max_radial_offset_m;
     MaxRadialErrorN = "max_radial_error_n", "N", Summary, Lower,
@@ -541,8 +550,9 @@ mod tests {
     #[test]
     fn every_figure_is_produced_by_a_rig_run_and_all_but_the_rope_by_an_ideal_one() {
         use crate::sim::{RunOptions, run_scenario};
+        // past the 2 s settling, so that the settled figures have samples
         let opts = RunOptions {
-            duration_s: Some(2.0),
+            duration_s: Some(2.5),
             ..RunOptions::default()
         };
         for (name, rig) in [

@@ -26,6 +26,14 @@ pub enum ControllerKind {
 /// used as it is (`explicit`, the default, or `implicit`).
 pub use robot::actuator::ActuatorModel;
 
+/// `[controller.walk]`: the built-in walk's parameters (the robot crate's
+/// `WalkParams`; every field, its default, unit and range: docs/scenarios.md).
+pub use robot::control::walk::WalkParams;
+
+/// `[controller.pose]`: the built-in base-pose controller's own parameters (its
+/// walk core takes `[controller.walk]`).
+pub use robot::control::pose::PoseParams;
+
 /// `[controller.policy]`: a learned policy, as the robot crate declares it
 /// (ONNX path, observation layout, joint order, action scale and offset, PD
 /// gains, decimation; docs/policies.md). An empty `path` means none.
@@ -61,6 +69,15 @@ pub struct ControllerParams {
     /// true (paper, MDP). In mode `rig` they are computed at Earth gravity,
     /// since the rig offloads only the base.
     pub leg_gravity_compensation: bool,
+    /// `[controller.walk]`: the walk's parameters, for `kind = "walk"` and
+    /// `kind = "pose"` (the pose controller runs the walk core). Refused with
+    /// any other kind. Filled with the defaults when the kind uses it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub walk: Option<WalkParams>,
+    /// `[controller.pose]`: the pose controller's rate limits, for
+    /// `kind = "pose"` only. Filled with the defaults when the kind uses it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pose: Option<PoseParams>,
     /// The policy, for `kind = "policy"`.
     pub policy: PolicyParams,
 }
@@ -75,6 +92,8 @@ impl Default for ControllerParams {
             kp_nm_per_rad: 30.0,
             kd_nms_per_rad: 1.0,
             leg_gravity_compensation: true,
+            walk: None,
+            pose: None,
             policy: PolicyParams::default(),
         }
     }
@@ -97,8 +116,27 @@ impl ControllerParams {
         }
     }
 
-    /// Join a relative policy path to `base_dir`.
+    /// The walk parameters the controller runs with: `[controller.walk]`, or
+    /// the defaults.
+    pub fn walk_params(&self) -> WalkParams {
+        self.walk.unwrap_or_default()
+    }
+
+    /// The pose parameters the controller runs with: `[controller.pose]`, or
+    /// the defaults.
+    pub fn pose_params(&self) -> PoseParams {
+        self.pose.unwrap_or_default()
+    }
+
+    /// Join a relative policy path to `base_dir`; fill the sections the kind
+    /// uses with their defaults (so that `check` prints every field).
     pub(crate) fn resolve(&mut self, base_dir: &Path) {
+        if matches!(self.kind, ControllerKind::Walk | ControllerKind::Pose) && self.walk.is_none() {
+            self.walk = Some(WalkParams::default());
+        }
+        if self.kind == ControllerKind::Pose && self.pose.is_none() {
+            self.pose = Some(PoseParams::default());
+        }
         if !self.policy.path.as_os_str().is_empty() {
             let joined = base_dir.join(&self.policy.path);
             self.policy.path = std::path::absolute(&joined).unwrap_or(joined);
@@ -153,6 +191,7 @@ impl ControllerParams {
             "N·m·s/rad",
         );
         check_policy(c, &self.policy);
+        self.check_sections(c);
         let path = &self.policy.path;
         if self.kind == ControllerKind::Policy {
             if path.as_os_str().is_empty() {
@@ -293,6 +332,78 @@ fn check_policy(c: &mut Checker, p: &PolicyParams) {
                 );
             }
         }
+    }
+}
+
+impl ControllerParams {
+    /// `[controller.walk]` and `[controller.pose]`: each field's range, and no
+    /// section (or field) the chosen kind would ignore.
+    fn check_sections(&self, c: &mut Checker) {
+        let kind = kind_name(self.kind);
+        if let Some(walk) = &self.walk {
+            if matches!(self.kind, ControllerKind::Walk | ControllerKind::Pose) {
+                push_ranges(c, "controller.walk", &walk.ranges());
+                for (field, given) in [
+                    ("kp_nm_per_rad", walk.kp_nm_per_rad),
+                    ("kd_nms_per_rad", walk.kd_nms_per_rad),
+                ] {
+                    if given.is_some() {
+                        c.push(
+                            format!("controller.walk.{field}"),
+                            format!(
+                                "the walk's joint gains are `[controller] {field}`; \
+                                 set it there (one home for each setting)"
+                            ),
+                        );
+                    }
+                }
+                if self.kind == ControllerKind::Pose && walk.base_height_m.is_some() {
+                    c.push(
+                        "controller.walk.base_height_m",
+                        "has no effect with kind = \"pose\": the pose controller takes the \
+                         base height from the command (`command.schedule[i].base_height_m`)",
+                    );
+                }
+            } else {
+                c.push(
+                    "controller.walk",
+                    format!(
+                        "`[controller.walk]` has no effect with kind = \"{kind}\"; it sets the \
+                         built-in walk (kind = \"walk\", or \"pose\", which runs the walk core)"
+                    ),
+                );
+            }
+        }
+        if let Some(pose) = &self.pose {
+            if self.kind == ControllerKind::Pose {
+                push_ranges(c, "controller.pose", &pose.ranges());
+            } else {
+                c.push(
+                    "controller.pose",
+                    format!(
+                        "`[controller.pose]` has no effect with kind = \"{kind}\"; it sets the \
+                         built-in base-pose controller (kind = \"pose\")"
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// The kind as written in a scenario.
+fn kind_name(kind: ControllerKind) -> &'static str {
+    match kind {
+        ControllerKind::Walk => "walk",
+        ControllerKind::Pose => "pose",
+        ControllerKind::Hold => "hold",
+        ControllerKind::Policy => "policy",
+    }
+}
+
+/// A violation for every range of `ranges` its value leaves, named `{section}.{name}`.
+fn push_ranges(c: &mut Checker, section: &str, ranges: &[robot::control::NamedRange]) {
+    for (name, value, range) in ranges {
+        c.range(&format!("{section}.{name}"), *value, range);
     }
 }
 

@@ -229,7 +229,7 @@ fn controller_for(
         ControllerKind::Walk => {
             let c = robot::control::walk::WalkController::new(
                 model,
-                robot::control::walk::WalkParams::default(),
+                scenario.controller.walk_params(),
                 &actuator,
             )
             .map_err(SimError::Control)?;
@@ -238,7 +238,8 @@ fn controller_for(
         ControllerKind::Pose => {
             let c = robot::control::pose::PoseController::new(
                 model,
-                robot::control::walk::WalkParams::default(),
+                scenario.controller.walk_params(),
+                scenario.controller.pose_params(),
                 &actuator,
             )
             .map_err(SimError::Control)?;

@@ -12,12 +12,23 @@
 //!   `max_vertical_error_n` = |F_z|, offload = vertical rope force on the
 //!   robot): over every physics step; 0 without rig;
 //! - `effective_gravity_mps2` = mean over the physics steps of the vertical
-//!   load of the floor on the feet, divided by the rigged mass.
+//!   load of the floor on the feet, divided by the rigged mass;
+//! - settled figures (`settled_*`, the walk criterion of docs/controllers.md):
+//!   over the control steps after [`SETTLE_S`] only, the mean of |e_k| and the
+//!   vector spread √(mean |e_k − ē|²) of the planar velocity error
+//!   e_k = v_k − v_cmd, and the mean power; `null` when the run is no longer
+//!   than [`SETTLE_S`].
 
 use serde::Serialize;
 
 use super::coupled::{CoupledSim, StepRecord};
 use crate::scenario::{BaseCommand, Scenario};
+
+/// Settling time excluded from the `settled_*` figures, s: the walk criterion's
+/// (robot/tests/walk_gravity_levels.rs, docs/controllers.md): the command is
+/// reached within 0.3 s and the base height target within 2 s at the walk's default
+/// rate limits.
+pub const SETTLE_S: f64 = 2.0;
 
 /// Why and when a run stopped early.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -65,6 +76,14 @@ pub struct Summary {
     pub velocity_error_mean_mps: f64,
     /// Standard deviation of the planar velocity error, m/s.
     pub velocity_error_std_mps: f64,
+    /// Mean |planar velocity error| after [`SETTLE_S`], m/s (walk criterion: < 0.05).
+    pub settled_velocity_error_mean_mps: Option<f64>,
+    /// Spread √(mean |e − ē|²) of the planar velocity error vector after
+    /// [`SETTLE_S`], m/s (walk criterion: < 0.05).
+    pub settled_velocity_error_std_mps: Option<f64>,
+    /// Mean total power r_Joint + r_Winding after [`SETTLE_S`], W; `None`
+    /// before then or when the winding loss is not configured.
+    pub settled_mean_power_w: Option<f64>,
     /// Mean |base height − commanded base height| over the run, m (the
     /// base-pose task's height tracking; the walk holds its own height).
     pub base_height_error_mean_m: f64,
@@ -161,6 +180,41 @@ pub struct WallTimeSplit {
     pub other_s: f64,
 }
 
+/// Sums over the control steps after [`SETTLE_S`].
+#[derive(Debug, Clone, Copy, Default)]
+struct SettledSums {
+    steps: u64,
+    error_x_sum: f64,
+    error_y_sum: f64,
+    error_norm_sum: f64,
+    error_sq_sum: f64,
+    /// `None` when the winding loss is not configured (no motor data): the
+    /// paper's power is then not known either.
+    power_sum_w: Option<f64>,
+}
+
+impl SettledSums {
+    fn n(&self) -> Option<f64> {
+        (self.steps > 0).then_some(self.steps as f64)
+    }
+
+    fn mean_error_mps(&self) -> Option<f64> {
+        self.n().map(|n| self.error_norm_sum / n)
+    }
+
+    /// √(mean |e|² − |ē|²) = √(mean |e − ē|²).
+    fn error_spread_mps(&self) -> Option<f64> {
+        self.n().map(|n| {
+            let (mx, my) = (self.error_x_sum / n, self.error_y_sum / n);
+            (self.error_sq_sum / n - mx * mx - my * my).max(0.0).sqrt()
+        })
+    }
+
+    fn mean_power_w(&self) -> Option<f64> {
+        self.n().zip(self.power_sum_w).map(|(n, p)| p / n)
+    }
+}
+
 /// Accumulates the per-control-step figures of a run.
 #[derive(Debug, Clone)]
 pub struct SummaryAccumulator {
@@ -173,6 +227,7 @@ pub struct SummaryAccumulator {
     winding_power_sum_w: Option<f64>,
     velocity_error_sum: f64,
     velocity_error_sq_sum: f64,
+    settled: SettledSums,
     height_error_sum_m: f64,
     pitch_error_sum_rad: f64,
     yaw_rate_error_sum_radps: f64,
@@ -199,6 +254,10 @@ impl SummaryAccumulator {
             winding_power_sum_w: sim.closed_loop().params().power.motor.map(|_| 0.0),
             velocity_error_sum: 0.0,
             velocity_error_sq_sum: 0.0,
+            settled: SettledSums {
+                power_sum_w: sim.closed_loop().params().power.motor.map(|_| 0.0),
+                ..SettledSums::default()
+            },
             height_error_sum_m: 0.0,
             pitch_error_sum_rad: 0.0,
             yaw_rate_error_sum_radps: 0.0,
@@ -221,6 +280,18 @@ impl SummaryAccumulator {
         let e = (record.command[0] - record.actual[0]).hypot(record.command[1] - record.actual[1]);
         self.velocity_error_sum += e;
         self.velocity_error_sq_sum += e * e;
+        if record.t_s > SETTLE_S + 1e-9 {
+            let st = &mut self.settled;
+            st.steps += 1;
+            st.error_x_sum += record.actual[0] - record.command[0];
+            st.error_y_sum += record.actual[1] - record.command[1];
+            st.error_norm_sum += e;
+            st.error_sq_sum += e * e;
+            st.power_sum_w = st
+                .power_sum_w
+                .zip(record.winding_power_w)
+                .map(|(sum, w)| sum + record.joint_power_w + w);
+        }
         if record.fallen && self.fall_time_s.is_none() {
             self.fall_time_s = Some(record.t_s);
         }
@@ -267,6 +338,9 @@ impl SummaryAccumulator {
             mean_winding_power_w: self.winding_power_sum_w.map(|w| w / n),
             velocity_error_mean_mps: mean_error,
             velocity_error_std_mps: var.sqrt(),
+            settled_velocity_error_mean_mps: self.settled.mean_error_mps(),
+            settled_velocity_error_std_mps: self.settled.error_spread_mps(),
+            settled_mean_power_w: self.settled.mean_power_w(),
             base_height_error_mean_m: self.height_error_sum_m / n,
             pitch_error_mean_rad: self.pitch_error_sum_rad / n,
             yaw_rate_error_mean_radps: self.yaw_rate_error_sum_radps / n,

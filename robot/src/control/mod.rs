@@ -242,6 +242,23 @@ pub enum ControlError {
     },
 }
 
+/// A controller parameter: its field name (as written in the scenario), its
+/// value and its allowed range (the one statement of that range).
+pub type NamedRange = (&'static str, f64, crate::ParamRange);
+
+/// The first of `ranges` that its value leaves, as a [`ControlError::InvalidParameter`]
+/// named `{owner}.{name}`, with the range in interval notation.
+pub(crate) fn check_ranges(owner: &str, ranges: &[NamedRange]) -> Result<(), ControlError> {
+    match ranges.iter().find(|(_, v, r)| !r.contains(*v)) {
+        None => Ok(()),
+        Some((name, value, range)) => Err(ControlError::InvalidParameter {
+            name: format!("{owner}.{name}"),
+            value: value.to_string(),
+            allowed: range.to_string(),
+        }),
+    }
+}
+
 /// Checks that `values` has `expected` entries.
 pub(crate) fn check_len<T>(what: &str, values: &[T], expected: usize) -> Result<(), ControlError> {
     if values.len() == expected {

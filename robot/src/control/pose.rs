@@ -15,34 +15,85 @@
 //! yawing are this project's reading of it).
 
 use super::walk::{PoseTarget, WalkController, WalkParams};
-use super::{ControlError, ControlInput, Controller, JointTargets, VelocityPoseCommand};
+use super::{
+    ControlError, ControlInput, Controller, JointTargets, NamedRange, VelocityPoseCommand,
+    check_ranges,
+};
+use crate::ParamRange;
 use crate::actuator::ActuatorParams;
 use crate::model::RobotModel;
+use serde::{Deserialize, Serialize};
 
-/// Rate limit of the pitch target (rad/s): a step in the command becomes a ramp.
-/// *Tuned*: 0.5 rad reached in 0.5 s without tipping at 1.62 m/s².
-pub const PITCH_RATE_LIMIT_RADPS: f64 = 1.0;
-/// Rate limit of the height target (m/s).
-pub const HEIGHT_RATE_LIMIT_MPS: f64 = 0.1;
+/// Parameters of the base-pose controller (the scenario's `[controller.pose]`);
+/// the walk core it runs takes [`WalkParams`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PoseParams {
+    /// Rate limit of the pitch target (rad/s): a step in the command becomes a ramp.
+    /// Default 1 (*tuned*: 0.5 rad reached in 0.5 s without tipping at 1.62 m/s²). (0, 10].
+    pub pitch_rate_limit_radps: f64,
+    /// Rate limit of the height target (m/s). Default 0.1. (0, 10].
+    pub height_rate_limit_mps: f64,
+}
+
+impl Default for PoseParams {
+    fn default() -> Self {
+        Self {
+            pitch_rate_limit_radps: 1.0,
+            height_rate_limit_mps: 0.1,
+        }
+    }
+}
+
+impl PoseParams {
+    /// Every field with its allowed interval and unit.
+    pub fn ranges(&self) -> Vec<NamedRange> {
+        vec![
+            (
+                "pitch_rate_limit_radps",
+                self.pitch_rate_limit_radps,
+                ParamRange::open_closed(0.0, 10.0, "rad/s"),
+            ),
+            (
+                "height_rate_limit_mps",
+                self.height_rate_limit_mps,
+                ParamRange::open_closed(0.0, 10.0, "m/s"),
+            ),
+        ]
+    }
+
+    /// Check every field's range.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        check_ranges("pose", &self.ranges())
+    }
+}
 
 /// The base-pose controller.
 #[derive(Debug, Clone)]
 pub struct PoseController {
     walk: WalkController,
+    params: PoseParams,
     /// Rate-limited targets (height m, pitch rad) and the last time (s).
     target: Option<(f64, f64, f64)>,
 }
 
 impl PoseController {
-    /// A pose controller for `model` (a quadruped the walking controller accepts).
+    /// A pose controller for `model` (a quadruped the walking controller accepts),
+    /// with `walk` for its walk core.
     pub fn new(
         model: &RobotModel,
-        params: WalkParams,
+        walk: WalkParams,
+        params: PoseParams,
         actuator: &ActuatorParams,
     ) -> Result<Self, ControlError> {
-        let mut walk = WalkController::new(model, params, actuator)?;
+        params.validate()?;
+        let mut walk = WalkController::new(model, walk, actuator)?;
         walk.set_name("pose");
-        Ok(Self { walk, target: None })
+        Ok(Self {
+            walk,
+            params,
+            target: None,
+        })
     }
 }
 
@@ -82,8 +133,8 @@ impl Controller for PoseController {
                 let step =
                     |x: f64, target: f64, rate: f64| x + (target - x).clamp(-rate * dt, rate * dt);
                 (
-                    step(h0, h_cmd, HEIGHT_RATE_LIMIT_MPS),
-                    step(p0, p_cmd, PITCH_RATE_LIMIT_RADPS),
+                    step(h0, h_cmd, self.params.height_rate_limit_mps),
+                    step(p0, p_cmd, self.params.pitch_rate_limit_radps),
                 )
             }
         };

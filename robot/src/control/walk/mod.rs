@@ -18,23 +18,26 @@
 //!    (Raibert, with the capture-point gain √(h/g)):
 //!    p_td = x̂_b(t_td) + R_z(ψ̂ + ω* T_st/2) p_nom + v* T_st/2 + √(h*/g)(v − v*),
 //!    x̂_b(t_td) = x_b + v*(t_td − t) the predicted base position at touch-down.
-//! 5. Feed-forward: each stance foot i pushes the ground reaction
-//!    f_i = w_i [M g ẑ + M k_v (v* − v)_xy], w_i the stance weights (ramped in and
-//!    out over `load_ramp` of the stance, summing to 1), and
-//!    τ_ff = −J_iᵀ R_wbᵀ f_i + kd q̇*_i, with q̇*_i = J_i⁻¹ ṗ*_i the joint velocities
-//!    that move the stance foot with the desired body motion (cancels the PD
-//!    damping's drag).
+//! 5. Feed-forward: the stance feet push together the ground reaction
+//!    F = M g ẑ + M k_v (v* − v)_xy; foot i's reference share is f_i = w_i F, w_i the
+//!    stance weights (ramped in and out over `load_ramp` of the stance, summing to 1),
+//!    and with `torque_weight` > 0 the feet in contact share F by the least joint
+//!    torque at the same net wrench ([`force`]); τ_ff = −J_iᵀ R_wbᵀ f_i + kd q̇*_i,
+//!    with q̇*_i = J_i⁻¹ ṗ*_i the joint velocities that move the stance foot with the
+//!    desired body motion (cancels the PD damping's drag).
 //!    The legs' own weight is compensated by the actuator layer ([`super::runner`]).
 //!
 //! The velocity reference v* is the rate-limited command plus an integral of the
-//! velocity error (clamped to ±0.2 m/s). Gravity adaptation ([`GaitAdaptation`],
-//! the weight feed-forward M g and the placement gain √(h/g)) uses the configured
-//! gravity only, never the rig.
+//! velocity error (clamped to ± `velocity_integral_limit_mps`). Gravity adaptation
+//! ([`GaitAdaptation`], the weight feed-forward M g and the placement gain √(h/g))
+//! uses the configured gravity only, never the rig.
 
+pub mod force;
 pub mod gait;
 pub mod ik;
 
-use super::{ControlError, ControlInput, Controller, JointTargets};
+use super::{ControlError, ControlInput, Controller, JointTargets, NamedRange, check_ranges};
+use crate::ParamRange;
 use crate::actuator::ActuatorParams;
 use crate::model::RobotModel;
 use gait::{GaitSchedule, LegPhase, swing_blend, swing_height_profile};
@@ -46,11 +49,13 @@ use serde::{Deserialize, Serialize};
 /// one definition).
 pub use crate::constants::EARTH_GRAVITY_MPS2;
 
-/// Parameters of the walking controller.
+/// Parameters of the walking controller. Every field can be set from a scenario's
+/// `[controller.walk]` section; ranges in [`WalkParams::ranges`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkParams {
-    /// Gait period at Earth gravity (s). Default 0.4 (*tuned* on `magnecko`). (0.1, 5].
+    /// Gait period at Earth gravity (s). Default 0.4 (*tuned* on `magnecko`). (0.1, 5];
+    /// the period adapted to gravity is clamped to the same interval.
     pub gait_period_s: f64,
     /// Exponent of the period's gravity scaling T(g) = T_E (g_E/g)^e (-). Default 0 (*tuned*: a
     /// constant period tracked best at all four paper levels; 0.5 would be Froude similarity). [0, 1].
@@ -64,14 +69,27 @@ pub struct WalkParams {
     pub high_gravity_duty_factor: f64,
     /// Gravity above which the gait adapts for load (m/s²). Default 9.81. > 0.
     pub high_gravity_mps2: f64,
+    /// Horizontal reach of the nominal foot position up to `high_gravity_mps2`, as a
+    /// fraction of the default pose's hip-to-foot distance (hip: the hip-yaw axis) (-).
+    /// Default 1 (the default pose's footprint). (0, 1.5].
+    pub foot_reach: f64,
     /// Horizontal reach of the nominal foot position at and above twice
-    /// `high_gravity_mps2`, as a fraction of the default pose's hip-to-foot distance (-).
-    /// Default 0.78 (*tuned*): feet nearer the hips cut the hip-pitch torque. (0, 1].
+    /// `high_gravity_mps2`, blended linearly from `foot_reach` above `high_gravity_mps2` (-).
+    /// Default 0.78 (*tuned*): feet nearer the hips cut the hip-pitch torque. (0, 1.5].
     pub high_gravity_reach: f64,
+    /// Base height at and above twice `high_gravity_mps2`, as a factor on the base
+    /// height below `high_gravity_mps2` (`base_height_m` or the default pose's), blended
+    /// linearly above `high_gravity_mps2` (-): a taller stance puts the legs nearer
+    /// their stretched singularity, where the weight needs less joint torque.
+    /// Default 1 (no change). (0, 3].
+    pub high_gravity_height_factor: f64,
     /// Swing height (m). Default 0.035. (0, 0.3].
     pub step_height_m: f64,
     /// Base height (m); `None` (default) takes the default pose's standing height. (0, 2].
     pub base_height_m: Option<f64>,
+    /// Rate limit of the base-height target (m/s): from the height measured at the first
+    /// step the target moves to `base_height_m` no faster than this. Default 0.1. (0, 10].
+    pub height_rate_limit_mps: f64,
     /// Body-velocity feedback gain k_v (1/s). Default 5 (*tuned*). [0, 50].
     pub velocity_gain_per_s: f64,
     /// Multiplier of the capture-point foot-placement gain √(h/g) (-). Default 1. [0, 5].
@@ -82,20 +100,48 @@ pub struct WalkParams {
     pub swing_momentum_gain: f64,
     /// Integral gain on the planar velocity error (1/s): the reference velocity used
     /// for stance motion and foot placement is v* + ∫ k_i (v* − v) dt, clamped to
-    /// ±0.2 m/s (the yaw rate likewise, clamped to ±0.5 rad/s); removes a steady bias. Default 2 (*tuned*). [0, 10].
+    /// ± `velocity_integral_limit_mps` (the yaw rate likewise, clamped to
+    /// ± `yaw_rate_integral_limit_radps`); removes a steady bias. Default 2 (*tuned*). [0, 10].
     pub velocity_integral_gain_per_s: f64,
+    /// Clamp of the planar velocity integral (m/s). Default 0.2. [0, 1].
+    pub velocity_integral_limit_mps: f64,
+    /// Clamp of the yaw-rate integral (rad/s). Default 0.5. [0, 2].
+    pub yaw_rate_integral_limit_radps: f64,
     /// Command rate limit (m/s², and rad/s² for the yaw rate). Default 1.5. > 0.
     pub max_accel_mps2: f64,
     /// Share of the stance over which a foot's load ramps in and out (-). Default 0.15. (0, 0.5].
     pub load_ramp: f64,
+    /// Smallest load weight of a foot in stance, before normalisation (-): a foot just
+    /// touched down or about to lift still carries this share. Default 0.05. [0, 1].
+    pub min_stance_weight: f64,
+    /// Horizontal feed-forward force clamp, as a fraction of the normal force (-): keeps
+    /// the commanded ground reaction inside a friction cone. Default 0.5. [0, 2].
+    pub horizontal_force_ratio: f64,
+    /// Weight w_τ of the stance legs' joint torques in the stance-force distribution
+    /// ([`force`]) against its net-wrench residual (-): > 0 spends the feet's internal
+    /// forces (within the friction pyramid μ = `horizontal_force_ratio`) on less joint
+    /// torque and keeps the feed-forward within `effort_fraction` of the joint effort
+    /// limits; 0 gives each stance foot its weight's share of the total force.
+    /// Default 0. [0, 100].
+    pub torque_weight: f64,
+    /// Weight w_r of the distributed forces' departure from the weights' shares (-).
+    /// Default 1e-4 (a tie-break). [0, 1].
+    pub force_reference_weight: f64,
+    /// Share of each joint's effort limit (from the robot model; none: no bound) that
+    /// the stance-force feed-forward may use (-). Default 0.8 (room for the leg gravity
+    /// compensation and the PD). (0, 1].
+    pub effort_fraction: f64,
+    /// Depth below the floor the swing foot aims at at touch-down (m), so that it
+    /// lands rather than hovers. Default 0.005. [0, 0.05].
+    pub touchdown_depth_m: f64,
     /// Joint damping of stance legs (N m s/rad): with the feed-forward kd·q̇* it is a
     /// joint-velocity servo at the physics rate that holds the body velocity between
     /// control steps. Default 0.6 (the `magnecko` actuator's; higher
     /// values are emulated explicitly by the runner and stable below ≈ 10). [0, 10].
     pub stance_kd_nms_per_rad: f64,
-    /// Joint stiffness (N m/rad); `None` (default): the actuator's. ≥ 0.
+    /// Joint stiffness (N m/rad); `None` (default): the actuator's. [0, 10000].
     pub kp_nm_per_rad: Option<f64>,
-    /// Joint damping (N m s/rad); `None` (default): the actuator's. ≥ 0.
+    /// Joint damping (N m s/rad); `None` (default): the actuator's. [0, 1000].
     pub kd_nms_per_rad: Option<f64>,
 }
 
@@ -107,16 +153,27 @@ impl Default for WalkParams {
             duty_factor: 0.5,
             high_gravity_duty_factor: 0.5,
             high_gravity_mps2: EARTH_GRAVITY_MPS2,
+            foot_reach: 1.0,
             high_gravity_reach: 0.78,
+            high_gravity_height_factor: 1.0,
             step_height_m: 0.035,
             base_height_m: None,
+            height_rate_limit_mps: 0.1,
             velocity_gain_per_s: 5.0,
             placement_gain: 1.0,
             swing_momentum_gain: 0.0,
-            stance_kd_nms_per_rad: 0.6,
             velocity_integral_gain_per_s: 2.0,
+            velocity_integral_limit_mps: 0.2,
+            yaw_rate_integral_limit_radps: 0.5,
             max_accel_mps2: 1.5,
             load_ramp: 0.15,
+            min_stance_weight: 0.05,
+            horizontal_force_ratio: 0.5,
+            touchdown_depth_m: 0.005,
+            torque_weight: 0.0,
+            force_reference_weight: 1e-4,
+            effort_fraction: 0.8,
+            stance_kd_nms_per_rad: 0.6,
             kp_nm_per_rad: None,
             kd_nms_per_rad: None,
         }
@@ -131,115 +188,159 @@ fn invalid(name: &str, value: f64, allowed: &str) -> ControlError {
     }
 }
 
+/// Bounds of the gait period (s), also the clamp of the gravity-adapted period.
+pub const GAIT_PERIOD_RANGE_S: (f64, f64) = (0.1, 5.0);
+
 impl WalkParams {
-    /// Check every field's range.
-    pub fn validate(&self) -> Result<(), ControlError> {
-        let checks: [(&str, f64, bool, &str); 15] = [
-            (
-                "velocity_integral_gain_per_s",
-                self.velocity_integral_gain_per_s,
-                (0.0..=10.0).contains(&self.velocity_integral_gain_per_s),
-                "[0, 10]",
-            ),
-            (
-                "stance_kd_nms_per_rad",
-                self.stance_kd_nms_per_rad,
-                (0.0..=10.0).contains(&self.stance_kd_nms_per_rad),
-                "[0, 10]",
-            ),
-            (
-                "swing_momentum_gain",
-                self.swing_momentum_gain,
-                (0.0..=1.0).contains(&self.swing_momentum_gain),
-                "[0, 1]",
-            ),
+    /// Every numeric field with its allowed interval and unit (optional fields only
+    /// when given). [`WalkParams::validate`] and the scenario loader both check these.
+    pub fn ranges(&self) -> Vec<NamedRange> {
+        let mut r = vec![
             (
                 "gait_period_s",
                 self.gait_period_s,
-                self.gait_period_s > 0.1 && self.gait_period_s <= 5.0,
-                "(0.1, 5]",
+                ParamRange::open_closed(GAIT_PERIOD_RANGE_S.0, GAIT_PERIOD_RANGE_S.1, "s"),
             ),
             (
                 "period_gravity_exponent",
                 self.period_gravity_exponent,
-                (0.0..=1.0).contains(&self.period_gravity_exponent),
-                "[0, 1]",
+                ParamRange::closed(0.0, 1.0, ""),
             ),
             (
                 "duty_factor",
                 self.duty_factor,
-                (0.5..=0.9).contains(&self.duty_factor),
-                "[0.5, 0.9]",
+                ParamRange::closed(0.5, 0.9, ""),
             ),
             (
                 "high_gravity_duty_factor",
                 self.high_gravity_duty_factor,
-                (0.5..=0.9).contains(&self.high_gravity_duty_factor),
-                "[0.5, 0.9]",
+                ParamRange::closed(0.5, 0.9, ""),
             ),
             (
                 "high_gravity_mps2",
                 self.high_gravity_mps2,
-                self.high_gravity_mps2 > 0.0,
-                "> 0",
+                ParamRange::above(0.0, "m/s²"),
+            ),
+            (
+                "foot_reach",
+                self.foot_reach,
+                ParamRange::open_closed(0.0, 1.5, ""),
             ),
             (
                 "high_gravity_reach",
                 self.high_gravity_reach,
-                self.high_gravity_reach > 0.0 && self.high_gravity_reach <= 1.0,
-                "(0, 1]",
+                ParamRange::open_closed(0.0, 1.5, ""),
+            ),
+            (
+                "high_gravity_height_factor",
+                self.high_gravity_height_factor,
+                ParamRange::open_closed(0.0, 3.0, ""),
             ),
             (
                 "step_height_m",
                 self.step_height_m,
-                self.step_height_m > 0.0 && self.step_height_m <= 0.3,
-                "(0, 0.3]",
+                ParamRange::open_closed(0.0, 0.3, "m"),
+            ),
+            (
+                "height_rate_limit_mps",
+                self.height_rate_limit_mps,
+                ParamRange::open_closed(0.0, 10.0, "m/s"),
             ),
             (
                 "velocity_gain_per_s",
                 self.velocity_gain_per_s,
-                (0.0..=50.0).contains(&self.velocity_gain_per_s),
-                "[0, 50]",
+                ParamRange::closed(0.0, 50.0, "1/s"),
             ),
             (
                 "placement_gain",
                 self.placement_gain,
-                (0.0..=5.0).contains(&self.placement_gain),
-                "[0, 5]",
+                ParamRange::closed(0.0, 5.0, ""),
+            ),
+            (
+                "swing_momentum_gain",
+                self.swing_momentum_gain,
+                ParamRange::closed(0.0, 1.0, ""),
+            ),
+            (
+                "velocity_integral_gain_per_s",
+                self.velocity_integral_gain_per_s,
+                ParamRange::closed(0.0, 10.0, "1/s"),
+            ),
+            (
+                "velocity_integral_limit_mps",
+                self.velocity_integral_limit_mps,
+                ParamRange::closed(0.0, 1.0, "m/s"),
+            ),
+            (
+                "yaw_rate_integral_limit_radps",
+                self.yaw_rate_integral_limit_radps,
+                ParamRange::closed(0.0, 2.0, "rad/s"),
             ),
             (
                 "max_accel_mps2",
                 self.max_accel_mps2,
-                self.max_accel_mps2 > 0.0,
-                "> 0",
+                ParamRange::above(0.0, "m/s²"),
             ),
             (
                 "load_ramp",
                 self.load_ramp,
-                self.load_ramp > 0.0 && self.load_ramp <= 0.5,
-                "(0, 0.5]",
+                ParamRange::open_closed(0.0, 0.5, ""),
             ),
             (
-                "base_height_m",
-                self.base_height_m.unwrap_or(1.0),
-                self.base_height_m.is_none_or(|h| h > 0.0 && h <= 2.0),
-                "(0, 2]",
+                "min_stance_weight",
+                self.min_stance_weight,
+                ParamRange::closed(0.0, 1.0, ""),
+            ),
+            (
+                "horizontal_force_ratio",
+                self.horizontal_force_ratio,
+                ParamRange::closed(0.0, 2.0, ""),
+            ),
+            (
+                "touchdown_depth_m",
+                self.touchdown_depth_m,
+                ParamRange::closed(0.0, 0.05, "m"),
+            ),
+            (
+                "torque_weight",
+                self.torque_weight,
+                ParamRange::closed(0.0, 100.0, ""),
+            ),
+            (
+                "force_reference_weight",
+                self.force_reference_weight,
+                ParamRange::closed(0.0, 1.0, ""),
+            ),
+            (
+                "effort_fraction",
+                self.effort_fraction,
+                ParamRange::open_closed(0.0, 1.0, ""),
+            ),
+            (
+                "stance_kd_nms_per_rad",
+                self.stance_kd_nms_per_rad,
+                ParamRange::closed(0.0, 10.0, "N·m·s/rad"),
             ),
         ];
-        for (name, v, ok, allowed) in checks {
-            if !(ok && v.is_finite()) {
-                return Err(invalid(name, v, allowed));
-            }
+        if let Some(h) = self.base_height_m {
+            r.push(("base_height_m", h, ParamRange::open_closed(0.0, 2.0, "m")));
         }
-        for (name, g) in [
-            ("kp_nm_per_rad", self.kp_nm_per_rad),
-            ("kd_nms_per_rad", self.kd_nms_per_rad),
-        ] {
-            if let Some(v) = g.filter(|v| !(v.is_finite() && *v >= 0.0)) {
-                return Err(invalid(name, v, ">= 0"));
-            }
+        if let Some(kp) = self.kp_nm_per_rad {
+            r.push(("kp_nm_per_rad", kp, ParamRange::closed(0.0, 1e4, "N·m/rad")));
         }
-        Ok(())
+        if let Some(kd) = self.kd_nms_per_rad {
+            r.push((
+                "kd_nms_per_rad",
+                kd,
+                ParamRange::closed(0.0, 1e3, "N·m·s/rad"),
+            ));
+        }
+        r
+    }
+
+    /// Check every field's range.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        check_ranges("walk", &self.ranges())
     }
 
     /// The gait for configured gravity `g_mps2` (> 0).
@@ -247,13 +348,14 @@ impl WalkParams {
         let g = g_mps2.max(1e-3);
         let period_s = (self.gait_period_s
             * (EARTH_GRAVITY_MPS2 / g).powf(self.period_gravity_exponent))
-        .clamp(0.2, 2.0);
+        .clamp(GAIT_PERIOD_RANGE_S.0, GAIT_PERIOD_RANGE_S.1);
         // 0 up to the threshold, 1 at twice the threshold and above
         let load = ((g - self.high_gravity_mps2) / self.high_gravity_mps2).clamp(0.0, 1.0);
         GaitAdaptation {
             period_s,
             duty: self.duty_factor + load * (self.high_gravity_duty_factor - self.duty_factor),
-            reach: 1.0 + load * (self.high_gravity_reach - 1.0),
+            reach: self.foot_reach + load * (self.high_gravity_reach - self.foot_reach),
+            height_factor: 1.0 + load * (self.high_gravity_height_factor - 1.0),
             step_height_m: self.step_height_m,
         }
     }
@@ -268,6 +370,8 @@ pub struct GaitAdaptation {
     pub duty: f64,
     /// Nominal foot reach, fraction of the default pose's (-).
     pub reach: f64,
+    /// Factor on the base height (-).
+    pub height_factor: f64,
     /// Swing height (m).
     pub step_height_m: f64,
 }
@@ -298,6 +402,8 @@ pub struct WalkController {
     default_leg_q: Vec<[f64; 3]>,
     default_height_m: f64,
     total_mass_kg: f64,
+    /// Per leg: the joint effort limits (hip yaw, hip pitch, knee) from the model (N m; infinite: none).
+    effort_nm: Vec<[f64; 3]>,
     /// Per leg: the mass whose horizontal momentum moves with the foot, Σ m_l |c_l − p_pitch| / |p_foot − p_pitch| (kg).
     swing_mass_kg: Vec<f64>,
     kp: f64,
@@ -309,6 +415,8 @@ pub struct WalkController {
     v_integral: Vector3<f64>,
     standing: bool,
     last_t_s: Option<f64>,
+    /// The rate-limited base-height target (m), once started.
+    h_ref_m: Option<f64>,
     name: String,
 }
 
@@ -357,6 +465,19 @@ impl WalkController {
             .link_poses(q0)
             .map_err(|e| invalid("default joint positions", f64::NAN, &e.to_string()))?;
         let actuated: Vec<_> = merged.actuated_joints().collect();
+        let effort_nm = legs
+            .iter()
+            .map(|leg| {
+                leg.joint_index.map(|i| {
+                    let e = actuated[i].limits.effort;
+                    if e.is_finite() && e > 0.0 {
+                        e
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+            })
+            .collect();
         let swing_mass_kg = legs
             .iter()
             .zip(&nominal_foot_m)
@@ -376,6 +497,7 @@ impl WalkController {
             })
             .collect();
         Ok(Self {
+            effort_nm,
             swing_mass_kg,
             params,
             legs,
@@ -393,6 +515,7 @@ impl WalkController {
             v_integral: Vector3::zeros(),
             standing: true,
             last_t_s: None,
+            h_ref_m: None,
             name: "walk".into(),
         })
     }
@@ -503,20 +626,31 @@ impl WalkController {
             let k_i = self.params.velocity_integral_gain_per_s;
             self.v_integral += k_i * Vector3::new(err.x, err.y, yaw_err) * dt;
             let n = self.v_integral.xy().norm();
-            if n > 0.2 {
-                self.v_integral.x *= 0.2 / n;
-                self.v_integral.y *= 0.2 / n;
+            let lim = self.params.velocity_integral_limit_mps;
+            if n > lim {
+                self.v_integral.x *= lim / n.max(1e-12);
+                self.v_integral.y *= lim / n.max(1e-12);
             }
-            self.v_integral.z = self.v_integral.z.clamp(-0.5, 0.5);
+            let yaw_lim = self.params.yaw_rate_integral_limit_radps;
+            self.v_integral.z = self.v_integral.z.clamp(-yaw_lim, yaw_lim);
         } else {
             self.v_integral = Vector3::zeros();
         }
         let v_des = v_cmd_w + Vector3::new(self.v_integral.x, self.v_integral.y, 0.0);
         let omega_des = self.v_cmd.z + self.v_integral.z;
-        let h_des = pose
-            .base_height_m
-            .or(self.params.base_height_m)
-            .unwrap_or(self.default_height_m);
+        let h_des = match pose.base_height_m {
+            // the pose controller rate-limits its own target
+            Some(h) => h,
+            None => {
+                let target = self.params.base_height_m.unwrap_or(self.default_height_m)
+                    * adapt.height_factor;
+                let h0 = self.h_ref_m.unwrap_or(t_wb.translation.vector.z);
+                let step = self.params.height_rate_limit_mps * dt;
+                let h = h0 + (target - h0).clamp(-step, step);
+                self.h_ref_m = Some(h);
+                h
+            }
+        };
         let pitch_des = pose.pitch_rad.unwrap_or(0.0);
         let x_b = t_wb.translation.vector;
         let t_des = Isometry3::from_parts(
@@ -545,7 +679,7 @@ impl WalkController {
             .map(|p| match *p {
                 LegPhase::Stance { progress } => (progress / ramp)
                     .min((1.0 - progress) / ramp)
-                    .clamp(0.05, 1.0),
+                    .clamp(self.params.min_stance_weight, 1.0),
                 LegPhase::Swing { .. } => 0.0,
             })
             .collect();
@@ -587,7 +721,7 @@ impl WalkController {
         }
         let mut force_total = Vector3::new(0.0, 0.0, self.total_mass_kg * g + swing_force.z);
         let f_xy = self.total_mass_kg * self.params.velocity_gain_per_s * err + swing_force;
-        let f_xy_max = 0.5 * force_total.z;
+        let f_xy_max = self.params.horizontal_force_ratio * force_total.z;
         force_total.x = f_xy.x.clamp(-f_xy_max, f_xy_max);
         force_total.y = f_xy.y.clamp(-f_xy_max, f_xy_max);
 
@@ -599,6 +733,45 @@ impl WalkController {
         };
         let ang_des_body = t_bw.rotation * Vector3::new(0.0, 0.0, omega_des);
         let v_des_body = t_bw.rotation * v_des;
+        // stance forces: the weights' reference, redistributed for least joint torque
+        let r_wb = t_wb.rotation.to_rotation_matrix();
+        let mut stance_feet = Vec::with_capacity(4);
+        let mut stance_legs = Vec::with_capacity(4);
+        // internal forces need the feet on the ground: a stance foot not (yet) in
+        // contact keeps its reference share (contacts in the model's foot order, the legs')
+        let touching = |l: usize| input.foot_contacts.len() != 4 || input.foot_contacts[l];
+        for (l, ph) in phases.iter().enumerate() {
+            if matches!(ph, LegPhase::Stance { .. }) && touching(l) {
+                let leg = &self.legs[l];
+                let q_leg = leg.leg_q(input.q_rad);
+                let foot_b = leg.foot_in_base(q_leg);
+                stance_feet.push(force::StanceFoot {
+                    r_m: r_wb * foot_b,
+                    torque_map_m: leg.jacobian(q_leg).transpose() * r_wb.matrix().transpose(),
+                    reference_n: force_total * (weights[l] / w_sum),
+                    torque_bound_nm: self.effort_nm[l].map(|e| e * self.params.effort_fraction),
+                });
+                stance_legs.push(l);
+            }
+        }
+        let distribution = force::DistributionWeights {
+            torque_weight: self.params.torque_weight,
+            reference_weight: self.params.force_reference_weight,
+            friction_coefficient: self.params.horizontal_force_ratio,
+        };
+        let mut stance_force_w: [Option<Vector3<f64>>; 4] = [None; 4];
+        let solved = if stance_feet.len() >= 2 {
+            force::distribute(&stance_feet, &distribution)
+        } else {
+            None
+        };
+        for (k, &l) in stance_legs.iter().enumerate() {
+            stance_force_w[l] = Some(match &solved {
+                Some(f) => f[k],
+                None => stance_feet[k].reference_n,
+            });
+        }
+
         for l in 0..4 {
             let leg = &self.legs[l];
             let q_leg = leg.leg_q(input.q_rad);
@@ -633,7 +806,7 @@ impl WalkController {
                     let b = swing_blend(s_next);
                     let mut p = lo + (td - lo) * b;
                     p.z = lo.z * (1.0 - b)
-                        + (r - 0.005) * b
+                        + (r - self.params.touchdown_depth_m) * b
                         + adapt.step_height_m * swing_height_profile(s_next);
                     ((t_bw * nalgebra::Point3::from(p)).coords, false)
                 }
@@ -643,7 +816,7 @@ impl WalkController {
             let jac = leg.jacobian(q_leg);
             let mut tau = [0.0; 3];
             if stance {
-                let f_w = force_total * (weights[l] / w_sum);
+                let f_w = stance_force_w[l].unwrap_or(force_total * (weights[l] / w_sum));
                 let f_b = t_bw.rotation * f_w;
                 let t_j = -(jac.transpose() * f_b);
                 // foot velocity in the base frame for the desired body motion
@@ -680,6 +853,7 @@ impl Controller for WalkController {
         self.v_integral = Vector3::zeros();
         self.standing = true;
         self.last_t_s = None;
+        self.h_ref_m = None;
         Ok(())
     }
 
