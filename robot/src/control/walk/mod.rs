@@ -67,7 +67,7 @@ pub struct WalkParams {
     /// `duty_factor` above `high_gravity_mps2` (-). Default 0.5 (*tuned*: more four-foot
     /// support tracked worse at 19.62 m/s²; the posture change is enough). [0.5, 0.9].
     pub high_gravity_duty_factor: f64,
-    /// Gravity above which the gait adapts for load (m/s²). Default 9.81. > 0.
+    /// Gravity above which the gait adapts for load (m/s²). Default 9.81. (0, 100].
     pub high_gravity_mps2: f64,
     /// Horizontal reach of the nominal foot position up to `high_gravity_mps2`, as a
     /// fraction of the default pose's hip-to-foot distance (hip: the hip-yaw axis) (-).
@@ -107,7 +107,7 @@ pub struct WalkParams {
     pub velocity_integral_limit_mps: f64,
     /// Clamp of the yaw-rate integral (rad/s). Default 0.5. [0, 2].
     pub yaw_rate_integral_limit_radps: f64,
-    /// Command rate limit (m/s², and rad/s² for the yaw rate). Default 1.5. > 0.
+    /// Command rate limit (m/s², and rad/s² for the yaw rate). Default 1.5. (0, 100].
     pub max_accel_mps2: f64,
     /// Share of the stance over which a foot's load ramps in and out (-). Default 0.15. (0, 0.5].
     pub load_ramp: f64,
@@ -219,7 +219,7 @@ impl WalkParams {
             (
                 "high_gravity_mps2",
                 self.high_gravity_mps2,
-                ParamRange::above(0.0, "m/s²"),
+                ParamRange::open_closed(0.0, 100.0, "m/s²"),
             ),
             (
                 "foot_reach",
@@ -279,7 +279,7 @@ impl WalkParams {
             (
                 "max_accel_mps2",
                 self.max_accel_mps2,
-                ParamRange::above(0.0, "m/s²"),
+                ParamRange::open_closed(0.0, 100.0, "m/s²"),
             ),
             (
                 "load_ramp",
