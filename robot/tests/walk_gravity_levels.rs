@@ -106,12 +106,10 @@ fn walks_at_0p4_mps_for_15_s_at_the_four_gravity_levels_on_impulse_joints() {
     assert!(missed.is_empty(), "criteria missed at g = {missed:?}");
 }
 
-/// On the reduced engine (the default): the Moon, Mars and Earth. At 19.62 m/s²
-/// the controller misses the criterion there (mean error ≈ 0.07–0.13 m/s, also at
-/// 0.5 ms; rapier's multibody is at its edge, ≈ 0.049): a known gap of the built-in
-/// controller's margin at 2 g, docs/controllers.md.
+/// On the reduced engine (the default): all four, with the default parameters
+/// (torque-aware stance forces, taller stance above 9.81 m/s²; docs/controllers.md).
 #[test]
-fn walks_at_0p4_mps_for_15_s_on_the_moon_mars_and_earth_on_the_reduced_engine() {
-    let missed = failures(&[1.62, 3.73, 9.81], ArticulationKind::Reduced);
+fn walks_at_0p4_mps_for_15_s_at_the_four_gravity_levels_on_the_reduced_engine() {
+    let missed = failures(&[1.62, 3.73, 9.81, 19.62], ArticulationKind::Reduced);
     assert!(missed.is_empty(), "criteria missed at g = {missed:?}");
 }

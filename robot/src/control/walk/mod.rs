@@ -54,11 +54,11 @@ pub use crate::constants::EARTH_GRAVITY_MPS2;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkParams {
-    /// Gait period at Earth gravity (s). Default 0.4 (*tuned* on `magnecko`). (0.1, 5];
+    /// Gait period at Earth gravity (s). Default 0.25 (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md). (0.1, 5];
     /// the period adapted to gravity is clamped to the same interval.
     pub gait_period_s: f64,
-    /// Exponent of the period's gravity scaling T(g) = T_E (g_E/g)^e (-). Default 0 (*tuned*: a
-    /// constant period tracked best at all four paper levels; 0.5 would be Froude similarity). [0, 1].
+    /// Exponent of the period's gravity scaling T(g) = T_E (g_E/g)^e (-). Default 0.3
+    /// (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md); 0.5 would be Froude similarity). [0, 1].
     pub period_gravity_exponent: f64,
     /// Duty factor up to `high_gravity_mps2` (-). Default 0.5 (*tuned*: a pure trot; longer
     /// swings need gentler leg accelerations, which disturb the base less). [0.5, 0.9].
@@ -75,24 +75,26 @@ pub struct WalkParams {
     pub foot_reach: f64,
     /// Horizontal reach of the nominal foot position at and above twice
     /// `high_gravity_mps2`, blended linearly from `foot_reach` above `high_gravity_mps2` (-).
-    /// Default 0.78 (*tuned*): feet nearer the hips cut the hip-pitch torque. (0, 1.5].
+    /// Default 1 (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md): with the taller stance of `high_gravity_height_factor`
+    /// and the torque-aware force distribution the feet stay under the hips. (0, 1.5].
     pub high_gravity_reach: f64,
     /// Base height at and above twice `high_gravity_mps2`, as a factor on the base
     /// height below `high_gravity_mps2` (`base_height_m` or the default pose's), blended
     /// linearly above `high_gravity_mps2` (-): a taller stance puts the legs nearer
     /// their stretched singularity, where the weight needs less joint torque.
-    /// Default 1 (no change). (0, 3].
+    /// Default 1.46 (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md). (0, 3].
     pub high_gravity_height_factor: f64,
-    /// Swing height (m). Default 0.035. (0, 0.3].
+    /// Swing height (m). Default 0.024 (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md). (0, 0.3].
     pub step_height_m: f64,
     /// Base height (m); `None` (default) takes the default pose's standing height. (0, 2].
     pub base_height_m: Option<f64>,
     /// Rate limit of the base-height target (m/s): from the height measured at the first
     /// step the target moves to `base_height_m` no faster than this. Default 0.1. (0, 10].
     pub height_rate_limit_mps: f64,
-    /// Body-velocity feedback gain k_v (1/s). Default 5 (*tuned*). [0, 50].
+    /// Body-velocity feedback gain k_v (1/s). Default 15 (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md). [0, 50].
     pub velocity_gain_per_s: f64,
-    /// Multiplier of the capture-point foot-placement gain √(h/g) (-). Default 1. [0, 5].
+    /// Multiplier of the capture-point foot-placement gain √(h/g) (-). Default 0.56
+    /// (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md). [0, 5].
     pub placement_gain: f64,
     /// Share of the swing legs' planned momentum change that the stance feet are
     /// told to push (-). Default 0 (the PD lags the planned swing, so the
@@ -101,7 +103,8 @@ pub struct WalkParams {
     /// Integral gain on the planar velocity error (1/s): the reference velocity used
     /// for stance motion and foot placement is v* + ∫ k_i (v* − v) dt, clamped to
     /// ± `velocity_integral_limit_mps` (the yaw rate likewise, clamped to
-    /// ± `yaw_rate_integral_limit_radps`); removes a steady bias. Default 2 (*tuned*). [0, 10].
+    /// ± `yaw_rate_integral_limit_radps`); removes a steady bias. Default 2.4
+    /// (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md). [0, 10].
     pub velocity_integral_gain_per_s: f64,
     /// Clamp of the planar velocity integral (m/s). Default 0.2. [0, 1].
     pub velocity_integral_limit_mps: f64,
@@ -122,7 +125,7 @@ pub struct WalkParams {
     /// forces (within the friction pyramid μ = `horizontal_force_ratio`) on less joint
     /// torque and keeps the feed-forward within `effort_fraction` of the joint effort
     /// limits; 0 gives each stance foot its weight's share of the total force.
-    /// Default 0. [0, 100].
+    /// Default 0.15 (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md): the 19.62 m/s² walk needs it. [0, 100].
     pub torque_weight: f64,
     /// Weight w_r of the distributed forces' departure from the weights' shares (-).
     /// Default 1e-4 (a tie-break). [0, 1].
@@ -136,8 +139,8 @@ pub struct WalkParams {
     pub touchdown_depth_m: f64,
     /// Joint damping of stance legs (N m s/rad): with the feed-forward kd·q̇* it is a
     /// joint-velocity servo at the physics rate that holds the body velocity between
-    /// control steps. Default 0.6 (the `magnecko` actuator's; higher
-    /// values are emulated explicitly by the runner and stable below ≈ 10). [0, 10].
+    /// control steps. Default 1.6 (*searched*: tools/walk_search.py, four levels at once, docs/controllers.md); values above the actuator's
+    /// damping are emulated explicitly by the runner and stable below ≈ 10). [0, 10].
     pub stance_kd_nms_per_rad: f64,
     /// Joint stiffness (N m/rad); `None` (default): the actuator's. [0, 10000].
     pub kp_nm_per_rad: Option<f64>,
@@ -148,21 +151,21 @@ pub struct WalkParams {
 impl Default for WalkParams {
     fn default() -> Self {
         Self {
-            gait_period_s: 0.4,
-            period_gravity_exponent: 0.0,
+            gait_period_s: 0.25,
+            period_gravity_exponent: 0.3,
             duty_factor: 0.5,
             high_gravity_duty_factor: 0.5,
             high_gravity_mps2: EARTH_GRAVITY_MPS2,
             foot_reach: 1.0,
-            high_gravity_reach: 0.78,
-            high_gravity_height_factor: 1.0,
-            step_height_m: 0.035,
+            high_gravity_reach: 1.0,
+            high_gravity_height_factor: 1.46,
+            step_height_m: 0.024,
             base_height_m: None,
             height_rate_limit_mps: 0.1,
-            velocity_gain_per_s: 5.0,
-            placement_gain: 1.0,
+            velocity_gain_per_s: 15.0,
+            placement_gain: 0.56,
             swing_momentum_gain: 0.0,
-            velocity_integral_gain_per_s: 2.0,
+            velocity_integral_gain_per_s: 2.4,
             velocity_integral_limit_mps: 0.2,
             yaw_rate_integral_limit_radps: 0.5,
             max_accel_mps2: 1.5,
@@ -170,10 +173,10 @@ impl Default for WalkParams {
             min_stance_weight: 0.05,
             horizontal_force_ratio: 0.5,
             touchdown_depth_m: 0.005,
-            torque_weight: 0.0,
+            torque_weight: 0.15,
             force_reference_weight: 1e-4,
             effort_fraction: 0.8,
-            stance_kd_nms_per_rad: 0.6,
+            stance_kd_nms_per_rad: 1.6,
             kp_nm_per_rad: None,
             kd_nms_per_rad: None,
         }
