@@ -529,3 +529,35 @@ fn every_field_is_documented() {
         "undocumented in docs/scenarios.md: {missing:?}"
     );
 }
+
+#[test]
+fn hold_section_sets_the_held_positions_and_is_refused_for_other_kinds() {
+    let set = |args: &[&str]| {
+        let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        Scenario::from_str(BASE, "t.toml", &args)
+    };
+    let s = set(&[
+        "controller.kind=\"hold\"",
+        "controller.hold.q_hold_rad=[0.1, -0.2]",
+    ])
+    .expect("valid hold section");
+    let hold = s.controller.hold.expect("hold section");
+    assert_eq!(hold.q_hold_rad, Some(vec![0.1, -0.2]));
+    let error = field_error(set(&[
+        "controller.kind=\"hold\"",
+        "controller.hold.q_hold_rad=[0.1, 1e9]",
+    ]));
+    assert_eq!(error.field, "controller.hold.q_hold_rad[1]");
+    assert!(error.to_string().contains("[-100, 100] rad"), "{error}");
+    let error = field_error(set(&[
+        "controller.kind=\"hold\"",
+        "controller.hold.kp_nm_per_rad=5",
+    ]));
+    assert_eq!(error.field, "controller.hold.kp_nm_per_rad");
+    let error = field_error(set(&[
+        "controller.kind=\"walk\"",
+        "controller.hold.q_hold_rad=[0.1]",
+    ]));
+    assert_eq!(error.field, "controller.hold");
+    assert!(error.message.contains("no effect"), "{error}");
+}

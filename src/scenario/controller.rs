@@ -34,6 +34,10 @@ pub use robot::control::walk::WalkParams;
 /// walk core takes `[controller.walk]`).
 pub use robot::control::pose::PoseParams;
 
+/// `[controller.hold]`: the hold controller's joint positions (its gains are
+/// `[controller] kp_nm_per_rad`, `kd_nms_per_rad`).
+pub use robot::control::hold::HoldParams;
+
 /// `[controller.policy]`: a learned policy, as the robot crate declares it
 /// (ONNX path, observation layout, joint order, action scale and offset, PD
 /// gains, decimation; docs/policies.md). An empty `path` means none.
@@ -78,6 +82,10 @@ pub struct ControllerParams {
     /// `kind = "pose"` only. Filled with the defaults when the kind uses it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pose: Option<PoseParams>,
+    /// `[controller.hold]`: the positions the hold controller holds, for
+    /// `kind = "hold"` only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold: Option<HoldParams>,
     /// The policy, for `kind = "policy"`.
     pub policy: PolicyParams,
 }
@@ -94,6 +102,7 @@ impl Default for ControllerParams {
             leg_gravity_compensation: true,
             walk: None,
             pose: None,
+            hold: None,
             policy: PolicyParams::default(),
         }
     }
@@ -374,6 +383,42 @@ impl ControllerParams {
                 );
             }
         }
+        if let Some(hold) = &self.hold {
+            if self.kind == ControllerKind::Hold {
+                for (field, given) in [
+                    ("kp_nm_per_rad", hold.kp_nm_per_rad),
+                    ("kd_nms_per_rad", hold.kd_nms_per_rad),
+                ] {
+                    if given.is_some() {
+                        c.push(
+                            format!("controller.hold.{field}"),
+                            format!(
+                                "the hold controller's joint gains are `[controller] {field}`; \
+                                 set it there (one home for each setting)"
+                            ),
+                        );
+                    }
+                }
+                if let Some(q) = &hold.q_hold_rad {
+                    c.max_len("controller.hold.q_hold_rad", q.len(), MAX_POLICY_JOINTS);
+                    for (i, x) in q.iter().enumerate().take(MAX_POLICY_JOINTS) {
+                        c.range(
+                            &format!("controller.hold.q_hold_rad[{i}]"),
+                            *x,
+                            &HOLD_POSITION_RANGE,
+                        );
+                    }
+                }
+            } else {
+                c.push(
+                    "controller.hold",
+                    format!(
+                        "`[controller.hold]` has no effect with kind = \"{kind}\"; it sets the \
+                         hold controller (kind = \"hold\")"
+                    ),
+                );
+            }
+        }
         if let Some(pose) = &self.pose {
             if self.kind == ControllerKind::Pose {
                 push_ranges(c, "controller.pose", &pose.ranges());
@@ -389,6 +434,11 @@ impl ControllerParams {
         }
     }
 }
+
+/// Allowed `[controller.hold] q_hold_rad` entries (rad, or m for a prismatic
+/// joint): the same bound as a policy's default joint positions.
+pub const HOLD_POSITION_RANGE: robot::ParamRange =
+    robot::ParamRange::closed(-MAX_POLICY_JOINT_VALUE, MAX_POLICY_JOINT_VALUE, "rad");
 
 /// The kind as written in a scenario.
 fn kind_name(kind: ControllerKind) -> &'static str {

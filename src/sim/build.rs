@@ -206,7 +206,11 @@ fn controller_for(
     match scenario.controller.kind {
         ControllerKind::Hold => {
             let params = HoldParams {
-                q_hold_rad: None,
+                q_hold_rad: scenario
+                    .controller
+                    .hold
+                    .as_ref()
+                    .and_then(|h| h.q_hold_rad.clone()),
                 kp_nm_per_rad: Some(scenario.controller.kp_nm_per_rad),
                 kd_nms_per_rad: Some(scenario.controller.kd_nms_per_rad),
             };
