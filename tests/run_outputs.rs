@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SUMMARY_KEYS: [&str; 16] = [
+const SUMMARY_KEYS: [&str; 19] = [
     "duration_s",
     "fell",
     "mean_power_w",
@@ -19,6 +19,9 @@ const SUMMARY_KEYS: [&str; 16] = [
     "velocity_error_mean_mps",
     "velocity_error_std_mps",
     "forward_velocity_mean_mps",
+    "settled_velocity_error_mean_mps",
+    "settled_velocity_error_std_mps",
+    "settled_mean_power_w",
     "yaw_rate_error_mean_radps",
     "max_radial_offset_m",
     "max_radial_error_n",

@@ -405,7 +405,11 @@ fn controller_for(
     match scenario.controller.kind {
         ControllerKind::Hold => {
             let params = HoldParams {
-                q_hold_rad: None,
+                q_hold_rad: scenario
+                    .controller
+                    .hold
+                    .as_ref()
+                    .and_then(|h| h.q_hold_rad.clone()),
                 kp_nm_per_rad: Some(scenario.controller.kp_nm_per_rad()),
                 kd_nms_per_rad: Some(scenario.controller.kd_nms_per_rad()),
             };
@@ -428,7 +432,7 @@ fn controller_for(
         ControllerKind::Walk => {
             let c = robot::control::walk::WalkController::new(
                 model,
-                robot::control::walk::WalkParams::default(),
+                scenario.controller.walk_params(),
                 &actuator,
             )
             .map_err(SimError::Control)?;
@@ -437,7 +441,8 @@ fn controller_for(
         ControllerKind::Pose => {
             let c = robot::control::pose::PoseController::new(
                 model,
-                robot::control::walk::WalkParams::default(),
+                scenario.controller.walk_params(),
+                scenario.controller.pose_params(),
                 &actuator,
             )
             .map_err(SimError::Control)?;
