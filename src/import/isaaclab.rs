@@ -208,6 +208,47 @@ fn clip_pair(doc: &Doc, field: &str, y: &Yaml) -> Result<[f64; 2], ImportError> 
 }
 
 /// A per-joint value that env.yaml may give as a number or a regex table.
+/// An observation term's `scale` (numbers or one number), `clip` and
+/// `history_length` (whole, in [0, 1000]; `default_history` when absent), the
+/// same keys in both formats.
+#[allow(clippy::type_complexity)]
+fn term_processing(
+    doc: &Doc,
+    field: &str,
+    node: &Yaml,
+    default_history: usize,
+) -> Result<(Option<Vec<f64>>, Option<[f64; 2]>, usize), ImportError> {
+    let scale = match super::yaml::get(node, "scale") {
+        None => None,
+        Some(y) => Some(
+            as_f64_list(y)
+                .or_else(|| as_f64(y).map(|v| vec![v]))
+                .ok_or_else(|| {
+                    doc.error(
+                        &format!("{field}.scale"),
+                        format!("expected numbers, found {}", show(y)),
+                    )
+                })?,
+        ),
+    };
+    let clip = match super::yaml::get(node, "clip") {
+        None => None,
+        Some(y) => Some(clip_pair(doc, &format!("{field}.clip"), y)?),
+    };
+    let history = match super::yaml::get(node, "history_length") {
+        None => default_history,
+        Some(y) => as_f64(y)
+            .filter(|h| h.fract() == 0.0 && *h >= 0.0 && *h <= 1000.0)
+            .ok_or_else(|| {
+                doc.error(
+                    &format!("{field}.history_length"),
+                    format!("expected a whole number in [0, 1000], found {}", show(y)),
+                )
+            })? as usize,
+    };
+    Ok((scale, clip, history))
+}
+
 fn joint_values(doc: &Doc, field: &str, y: &Yaml) -> Result<JointValues, ImportError> {
     if let Some(v) = as_f64(y) {
         return Ok(JointValues::Scalar(v));
@@ -336,34 +377,7 @@ pub fn read_deploy(doc: &Doc) -> Result<IsaacLabExport, ImportError> {
                 format!("observation term `{key}` is not supported (supported: {SUPPORTED_TERMS})"),
             )
         })?;
-        let scale = match super::yaml::get(node, "scale") {
-            None => None,
-            Some(y) => Some(
-                as_f64_list(y)
-                    .or_else(|| as_f64(y).map(|v| vec![v]))
-                    .ok_or_else(|| {
-                        doc.error(
-                            &format!("{field}.scale"),
-                            format!("expected numbers, found {}", show(y)),
-                        )
-                    })?,
-            ),
-        };
-        let clip = match super::yaml::get(node, "clip") {
-            None => None,
-            Some(y) => Some(clip_pair(doc, &format!("{field}.clip"), y)?),
-        };
-        let history = match super::yaml::get(node, "history_length") {
-            None => 1,
-            Some(y) => as_f64(y)
-                .filter(|h| h.fract() == 0.0 && *h >= 0.0 && *h <= 1000.0)
-                .ok_or_else(|| {
-                    doc.error(
-                        &format!("{field}.history_length"),
-                        format!("expected a whole number in [0, 1000], found {}", show(y)),
-                    )
-                })? as usize,
-        };
+        let (scale, clip, history) = term_processing(doc, &field, node, 1)?;
         observation.push(ObsTermImport {
             function: key.clone(),
             key,
@@ -516,34 +530,7 @@ pub fn read_env(doc: &Doc) -> Result<IsaacLabExport, ImportError> {
                 "observation modifiers are not supported",
             ));
         }
-        let scale = match super::yaml::get(node, "scale") {
-            None => None,
-            Some(y) => Some(
-                as_f64_list(y)
-                    .or_else(|| as_f64(y).map(|v| vec![v]))
-                    .ok_or_else(|| {
-                        doc.error(
-                            &format!("{field}.scale"),
-                            format!("expected numbers, found {}", show(y)),
-                        )
-                    })?,
-            ),
-        };
-        let clip = match super::yaml::get(node, "clip") {
-            None => None,
-            Some(y) => Some(clip_pair(doc, &format!("{field}.clip"), y)?),
-        };
-        let term_history = match super::yaml::get(node, "history_length") {
-            None => 0,
-            Some(y) => as_f64(y)
-                .filter(|h| h.fract() == 0.0 && *h >= 0.0 && *h <= 1000.0)
-                .ok_or_else(|| {
-                    doc.error(
-                        &format!("{field}.history_length"),
-                        format!("expected a whole number in [0, 1000], found {}", show(y)),
-                    )
-                })? as usize,
-        };
+        let (scale, clip, term_history) = term_processing(doc, &field, node, 0)?;
         observation.push(ObsTermImport {
             key,
             function,
