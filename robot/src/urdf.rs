@@ -671,3 +671,23 @@ fn geometry_ok(g: &Geometry) -> bool {
         Geometry::Cylinder { radius_m, length_m } => *radius_m > 0.0 && *length_m > 0.0,
     }
 }
+/// One line counting the loader's repairs by kind: "26 meshes replaced by boxes, 4 massless links merged".
+pub fn repair_summary(repairs: &[String]) -> String {
+    let count = |needle: &str| repairs.iter().filter(|r| r.contains(needle)).count();
+    let meshes = count("collision replaced by proxy");
+    let merged = count("merged into its parent");
+    let other = repairs.len() - meshes - merged;
+    let mut parts = Vec::new();
+    if meshes > 0 {
+        parts.push(format!(
+            "{meshes} mesh collisions replaced by boxes of the link's inertia"
+        ));
+    }
+    if merged > 0 {
+        parts.push(format!("{merged} massless links merged into their parents"));
+    }
+    if other > 0 {
+        parts.push(format!("{other} other repairs"));
+    }
+    format!("{} repairs: {}", repairs.len(), parts.join(", "))
+}

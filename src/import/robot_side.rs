@@ -52,26 +52,7 @@ impl RobotSide {
     }
 }
 
-/// One line counting the loader's repairs by kind: "26 meshes replaced by boxes, 4 massless links merged".
-pub fn repair_summary(repairs: &[String]) -> String {
-    let count = |needle: &str| repairs.iter().filter(|r| r.contains(needle)).count();
-    let meshes = count("collision replaced by proxy");
-    let merged = count("merged into its parent");
-    let other = repairs.len() - meshes - merged;
-    let mut parts = Vec::new();
-    if meshes > 0 {
-        parts.push(format!(
-            "{meshes} mesh collisions replaced by boxes of the link's inertia"
-        ));
-    }
-    if merged > 0 {
-        parts.push(format!("{merged} massless links merged into their parents"));
-    }
-    if other > 0 {
-        parts.push(format!("{other} other repairs"));
-    }
-    format!("{} repairs: {}", repairs.len(), parts.join(", "))
-}
+pub use robot::urdf::repair_summary;
 
 /// Movable joints breadth-first from the root, children in the model's
 /// (file) order; a fixed joint adds no level, since the links it joins are
@@ -543,7 +524,7 @@ pub fn plan(
 
     // feet and the start height
     let merged = robot.model.merged();
-    let (feet, standing_height_m) = crate::sim::build::default_feet(&merged, &initial_pos_rad)
+    let (feet, standing_height_m) = crate::scenario::model::default_feet(&merged, &initial_pos_rad)
         .map_err(|m| ImportError::Robot {
             path: robot.path.clone(),
             message: m,

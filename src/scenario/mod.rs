@@ -24,6 +24,7 @@ pub mod controller;
 pub mod environment;
 pub mod error;
 pub mod loader;
+pub mod model;
 pub mod output;
 pub mod robot;
 pub mod sim;
@@ -292,14 +293,10 @@ impl Scenario {
     /// Build the robot model as the run will (URDF loaded, links removed,
     /// ballast added) and check the names that refer to it.
     fn check_model(&self, c: &mut Checker) {
-        let model = match crate::sim::build::robot_model(self) {
+        let model = match model::robot_model(self) {
             Ok((model, _)) => model,
-            Err(crate::sim::SimError::Build { field, message }) => {
+            Err(model::ModelBuildError { field, message }) => {
                 c.push(field, message);
-                return;
-            }
-            Err(other) => {
-                c.push("robot", other.to_string());
                 return;
             }
         };

@@ -368,3 +368,12 @@ fn feet_of(model: &RobotModel, foot_names: &[String]) -> Result<Vec<Foot>, SimEr
         })
         .collect()
 }
+
+impl From<crate::scenario::model::ModelBuildError> for SimError {
+    fn from(e: crate::scenario::model::ModelBuildError) -> Self {
+        SimError::Build {
+            field: e.field,
+            message: e.message,
+        }
+    }
+}
