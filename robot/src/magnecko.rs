@@ -10,7 +10,8 @@
 use crate::actuator::{ActuatorModel, ActuatorParams};
 use crate::articulation::{RobotWorld, WorldError, WorldParams};
 use crate::model::{
-    CollisionShape, Frame, Geometry, Joint, JointKind, JointLimits, Link, RobotModel,
+    CollisionShape, Frame, Geometry, Joint, JointKind, JointLimits, Link, RobotModel, Visual,
+    VisualGeometry,
 };
 use crate::power::{MotorParams, PowerParams};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -122,6 +123,47 @@ fn rod_inertia_x(m: f64, r: f64, l: f64) -> Matrix3<f64> {
     Matrix3::from_diagonal(&Vector3::new(a, b, b))
 }
 
+/// Visual of the hip-pitch and knee actuators: a cylinder of this radius (m)
+/// and length (m) along the joint axis. *Estimate*: an 80 mm outrunner class
+/// motor with its gearbox, drawn only.
+pub const ACTUATOR_VISUAL_RADIUS_M: f64 = 0.04;
+/// Length of the actuator visual along its axis (m). *Estimate*, drawn only.
+pub const ACTUATOR_VISUAL_LENGTH_M: f64 = 0.06;
+/// Radius of the thigh tube as drawn (m): the collision cylinder's.
+pub const THIGH_VISUAL_RADIUS_M: f64 = 0.02;
+/// Radius of the shank tube as drawn (m). *Estimate*, drawn only.
+pub const SHANK_VISUAL_RADIUS_M: f64 = 0.014;
+
+/// A visual primitive at `(x, y, z)` of the link frame, rotated by `rotation`.
+fn visual(geometry: VisualGeometry, at: [f64; 3], rotation: UnitQuaternion<f64>) -> Visual {
+    Visual {
+        link_from_visual: Isometry3::from_parts(Translation3::new(at[0], at[1], at[2]), rotation),
+        geometry,
+        color_rgba: None,
+    }
+}
+
+/// A capsule along the link's x axis from x = 0 to x = `length_m`.
+fn rod_visual_x(radius_m: f64, length_m: f64) -> Visual {
+    visual(
+        VisualGeometry::Capsule { radius_m, length_m },
+        [0.5 * length_m, 0.0, 0.0],
+        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2),
+    )
+}
+
+/// An actuator drum on the link's y axis (the pitch axes) at x = `x_m`.
+fn actuator_visual_y(x_m: f64) -> Visual {
+    visual(
+        VisualGeometry::Primitive(Geometry::Cylinder {
+            radius_m: ACTUATOR_VISUAL_RADIUS_M,
+            length_m: ACTUATOR_VISUAL_LENGTH_M,
+        }),
+        [x_m, 0.0, 0.0],
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
+    )
+}
+
 fn cyl_x(r: f64, l: f64, centre_x: f64) -> CollisionShape {
     CollisionShape {
         link_from_shape: Isometry3::from_parts(
@@ -152,6 +194,13 @@ pub fn model() -> RobotModel {
                     size_m: BODY_SIZE_M,
                 },
             }],
+            visuals: vec![visual(
+                VisualGeometry::Primitive(Geometry::Box {
+                    size_m: BODY_SIZE_M,
+                }),
+                [0.0; 3],
+                UnitQuaternion::identity(),
+            )],
             removable: false,
         },
         Link {
@@ -160,6 +209,13 @@ pub fn model() -> RobotModel {
             com_in_link_m: Vector3::zeros(),
             inertia_kgm2: box_inertia(BATTERY_MASS_KG, BATTERY_SIZE_M),
             collisions: vec![],
+            visuals: vec![visual(
+                VisualGeometry::Primitive(Geometry::Box {
+                    size_m: BATTERY_SIZE_M,
+                }),
+                [0.0; 3],
+                UnitQuaternion::identity(),
+            )],
             removable: true,
         },
     ];
@@ -202,6 +258,11 @@ pub fn model() -> RobotModel {
             com_in_link_m: Vector3::new(HIP_LINK_LENGTH_M, 0.0, 0.0),
             inertia_kgm2: rod_inertia_x(HIP_MASS_KG, 0.04, 0.06),
             collisions: vec![],
+            // the hip-yaw output flange to the hip-pitch actuator
+            visuals: vec![
+                rod_visual_x(THIGH_VISUAL_RADIUS_M, HIP_LINK_LENGTH_M),
+                actuator_visual_y(HIP_LINK_LENGTH_M),
+            ],
             removable: false,
         });
         links.push(Link {
@@ -211,6 +272,11 @@ pub fn model() -> RobotModel {
             com_in_link_m: Vector3::new(0.7 * THIGH_LENGTH_M, 0.0, 0.0),
             inertia_kgm2: rod_inertia_x(THIGH_MASS_KG, 0.035, THIGH_LENGTH_M),
             collisions: vec![cyl_x(rod_r, THIGH_LENGTH_M, 0.5 * THIGH_LENGTH_M)],
+            // the thigh tube and the knee actuator at its end
+            visuals: vec![
+                rod_visual_x(THIGH_VISUAL_RADIUS_M, THIGH_LENGTH_M),
+                actuator_visual_y(THIGH_LENGTH_M),
+            ],
             removable: false,
         });
         links.push(Link {
@@ -224,6 +290,17 @@ pub fn model() -> RobotModel {
                     radius_m: FOOT_RADIUS_M,
                 },
             }],
+            // the shank tube down to the magnetic foot
+            visuals: vec![
+                rod_visual_x(SHANK_VISUAL_RADIUS_M, SHANK_LENGTH_M),
+                visual(
+                    VisualGeometry::Primitive(Geometry::Sphere {
+                        radius_m: FOOT_RADIUS_M,
+                    }),
+                    [SHANK_LENGTH_M, 0.0, 0.0],
+                    UnitQuaternion::identity(),
+                ),
+            ],
             removable: false,
         });
         let mk = |name: &str, parent, child, origin, axis, k| Joint {

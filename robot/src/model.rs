@@ -75,6 +75,41 @@ pub struct CollisionShape {
     pub geometry: Geometry,
 }
 
+/// What a visual shape is: a collision primitive, a capsule, or a mesh file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum VisualGeometry {
+    /// A box, cylinder or sphere, as in [`Geometry`].
+    Primitive(Geometry),
+    /// A capsule along the visual frame's z axis, centred.
+    Capsule {
+        /// Radius of the cylinder and of the end caps (m).
+        radius_m: f64,
+        /// Distance between the centres of the end caps (m).
+        length_m: f64,
+    },
+    /// A mesh file (URDF `<mesh>`).
+    Mesh {
+        /// The file name as written in the URDF.
+        filename: String,
+        /// The file it resolves to, if it was found.
+        path: Option<std::path::PathBuf>,
+        /// Scale along x, y, z (URDF `scale`, default 1).
+        scale: [f64; 3],
+    },
+}
+
+/// A visual shape placed in its link frame (URDF `<visual>`): for drawing
+/// only, the dynamics never read it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Visual {
+    /// Pose of the visual frame in the link frame.
+    pub link_from_visual: Isometry3<f64>,
+    /// The shape.
+    pub geometry: VisualGeometry,
+    /// Colour red, green, blue, alpha in [0, 1] (URDF material), if given.
+    pub color_rgba: Option<[f64; 4]>,
+}
+
 /// A rigid link with its inertial and collision shapes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Link {
@@ -88,6 +123,9 @@ pub struct Link {
     pub inertia_kgm2: Matrix3<f64>,
     /// Collision shapes.
     pub collisions: Vec<CollisionShape>,
+    /// Visual shapes (drawing only; may be empty).
+    #[serde(default)]
+    pub visuals: Vec<Visual>,
     /// Whether this link is a removable part (e.g. a battery).
     pub removable: bool,
 }
@@ -603,6 +641,12 @@ impl RobotModel {
                     geometry: s.geometry.clone(),
                 });
             }
+            for v in &child.visuals {
+                p.visuals.push(Visual {
+                    link_from_visual: parent_from_child * v.link_from_visual,
+                    ..v.clone()
+                });
+            }
             let child_i = j.child;
             for &fi in &frames_on[child_i] {
                 let f = &mut frames[fi];
@@ -657,6 +701,7 @@ mod tests {
             com_in_link_m: com,
             inertia_kgm2: Matrix3::identity() * 0.01,
             collisions: vec![],
+            visuals: vec![],
             removable: false,
         }
     }

@@ -15,6 +15,7 @@
 
 use crate::model::{
     CollisionShape, Frame, Geometry, Joint, JointKind, JointLimits, Link, ModelError, RobotModel,
+    Visual, VisualGeometry,
 };
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
 use std::fmt;
@@ -322,27 +323,110 @@ pub fn equivalent_inertia_proxy(
 }
 
 fn resolve_mesh(filename: &str, base: Option<&Path>) -> bool {
+    mesh_path(filename, base).is_some()
+}
+
+/// The file a URDF mesh `filename` names: `package://PKG/REL` looked up in
+/// `base` and the folders above it (as `PKG/REL`, or `REL` in a folder named
+/// `PKG`), `file://ABS`, or a path relative to `base`.
+pub fn mesh_path(filename: &str, base: Option<&Path>) -> Option<PathBuf> {
     if let Some(rest) = filename.strip_prefix("package://") {
         let mut parts = rest.splitn(2, '/');
         let pkg = parts.next().unwrap_or("");
         let rel = parts.next().unwrap_or("");
         let mut dir = base.map(Path::to_path_buf);
         while let Some(d) = dir {
-            if d.join(pkg).join(rel).is_file()
-                || (d.file_name().is_some_and(|n| n == pkg) && d.join(rel).is_file())
-            {
-                return true;
+            let candidate = d.join(pkg).join(rel);
+            if candidate.is_file() {
+                return Some(candidate);
+            }
+            if d.file_name().is_some_and(|n| n == pkg) && d.join(rel).is_file() {
+                return Some(d.join(rel));
             }
             dir = d.parent().map(Path::to_path_buf);
         }
-        false
+        None
     } else if let Some(abs) = filename.strip_prefix("file://") {
-        Path::new(abs).is_file()
+        Some(PathBuf::from(abs)).filter(|p| p.is_file())
     } else {
-        base.map(|b| b.join(filename))
-            .unwrap_or_else(|| PathBuf::from(filename))
-            .is_file()
+        Some(
+            base.map(|b| b.join(filename))
+                .unwrap_or_else(|| PathBuf::from(filename)),
+        )
+        .filter(|p| p.is_file())
     }
+}
+
+/// The `<visual>` elements of link `l`: primitives, meshes (resolved against
+/// `base_dir`) and their material colours (inline, or by name from the
+/// top-level `<material>`s in `materials`). Visuals with missing dimensions
+/// are skipped with a warning.
+fn parse_visuals(
+    l: roxmltree::Node,
+    el: &str,
+    base_dir: Option<&Path>,
+    materials: &[(String, [f64; 4])],
+    warnings: &mut Vec<Warning>,
+) -> Result<Vec<Visual>, UrdfError> {
+    let mut visuals = Vec::new();
+    for v in l.children().filter(|c| c.has_tag_name("visual")) {
+        let link_from_visual = origin(v, el)?;
+        let Some(g) = child(v, "geometry").and_then(|g| g.children().find(|n| n.is_element()))
+        else {
+            continue;
+        };
+        let geometry = match g.tag_name().name() {
+            "box" => nums::<3>(g, "size", el)?
+                .map(|s| VisualGeometry::Primitive(Geometry::Box { size_m: s })),
+            "sphere" => num(g, "radius", el)?
+                .map(|r| VisualGeometry::Primitive(Geometry::Sphere { radius_m: r })),
+            "cylinder" => match (num(g, "radius", el)?, num(g, "length", el)?) {
+                (Some(r), Some(len)) => Some(VisualGeometry::Primitive(Geometry::Cylinder {
+                    radius_m: r,
+                    length_m: len,
+                })),
+                _ => None,
+            },
+            "mesh" => {
+                let filename = g.attribute("filename").unwrap_or("").to_string();
+                let scale = nums::<3>(g, "scale", el)?.unwrap_or([1.0; 3]);
+                Some(VisualGeometry::Mesh {
+                    path: mesh_path(&filename, base_dir),
+                    filename,
+                    scale,
+                })
+            }
+            _ => None,
+        };
+        let ok = match &geometry {
+            Some(VisualGeometry::Primitive(p)) => geometry_ok(p),
+            Some(_) => true,
+            None => false,
+        };
+        let Some(geometry) = geometry.filter(|_| ok) else {
+            warnings.push(Warning::Ignored {
+                element: el.to_owned(),
+                what: "a visual with missing, unknown or non-positive geometry".into(),
+            });
+            continue;
+        };
+        let color_rgba = match child(v, "material") {
+            Some(m) => match child(m, "color") {
+                Some(c) => nums::<4>(c, "rgba", el)?,
+                None => m
+                    .attribute("name")
+                    .and_then(|n| materials.iter().find(|(name, _)| name == n))
+                    .map(|(_, rgba)| *rgba),
+            },
+            None => None,
+        };
+        visuals.push(Visual {
+            link_from_visual,
+            geometry,
+            color_rgba,
+        });
+    }
+    Ok(visuals)
 }
 
 /// Parse URDF text; `base_dir` resolves mesh paths (None: meshes count as not found).
@@ -462,6 +546,15 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
         .filter(|j| j.kind == JointKind::Fixed)
         .map(|j| j.child.as_str())
         .collect();
+    // top-level materials, referred to by name from the visuals
+    let mut materials = Vec::new();
+    for m in robot.children().filter(|c| c.has_tag_name("material")) {
+        if let (Some(name), Some(c)) = (m.attribute("name"), child(m, "color")) {
+            if let Some(rgba) = nums::<4>(c, "rgba", "<material>")? {
+                materials.push((name.to_owned(), rgba));
+            }
+        }
+    }
     let mut links = Vec::new();
     for l in robot.children().filter(|c| c.has_tag_name("link")) {
         let name = l.attribute("name").ok_or(UrdfError::Missing {
@@ -590,12 +683,14 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
                 }),
             }
         }
+        let visuals = parse_visuals(l, &el, base_dir, &materials, &mut warnings)?;
         links.push(Link {
             name: name.into(),
             mass_kg: mass,
             com_in_link_m: com,
             inertia_kgm2: inertia,
             collisions,
+            visuals,
             removable: false,
         });
     }

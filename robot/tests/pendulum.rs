@@ -20,6 +20,7 @@ fn pendulum() -> (RobotModel, f64) {
         com_in_link_m: Vector3::zeros(),
         inertia_kgm2: Matrix3::identity() * 0.01,
         collisions: vec![],
+        visuals: vec![],
         removable: false,
     };
     // rod hanging along −z in its frame, CoM at L/2 below the pivot
@@ -29,6 +30,7 @@ fn pendulum() -> (RobotModel, f64) {
         com_in_link_m: Vector3::new(0.0, 0.0, -0.5 * l),
         inertia_kgm2: Matrix3::from_diagonal(&Vector3::new(ic[(0, 0)], ic[(0, 0)], ic[(1, 1)])),
         collisions: vec![],
+        visuals: vec![],
         removable: false,
     };
     let j = Joint {

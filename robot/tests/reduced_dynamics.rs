@@ -212,6 +212,7 @@ fn pushed_box(mu: f64, push_fraction_of_mu_w: f64) -> (f64, f64) {
             link_from_shape: Isometry3::identity(),
             geometry: Geometry::Box { size_m: size },
         }],
+        visuals: vec![],
         removable: false,
     };
     let model = RobotModel::new("box", vec![block], vec![], vec![], vec![]).unwrap();
