@@ -6,7 +6,7 @@
 //!
 //! Run: `cargo run --example record_overhead [--release] [STEPS [FLUSH_EVERY_STEPS]]`.
 //! It logs a Magnecko-sized frame every step (13 links, rope, gantry, 9 series
-//! plus the 6 the recorder derives from the rope) and prints the time per step
+//! plus the 7 derived from the rope) and prints the time per step
 //! in the calling thread and the CPU time of the whole process (rerun's batcher
 //! and file-writer threads included) per step.
 
@@ -14,8 +14,8 @@ use std::time::Instant;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use offload_twin::record::{
-    GantryVisual, LinkShape, LinkVisual, Recorder, RecorderParams, RopeFrame, ShapeVisual,
-    StepFrame,
+    GantryVisual, Layout, LinkShape, LinkVisual, Recorder, RecorderParams, RopeFrame, ShapeVisual,
+    StepFrame, series,
 };
 
 const DT_S: f64 = 0.02;
@@ -54,8 +54,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|s| s.parse())
         .transpose()?
         .unwrap_or(RecorderParams::default().flush_every_steps);
-    let mut recorder =
-        Recorder::create(&path, "offload_twin_bench", "rig")?.with_params(RecorderParams {
+    let mut recorder = Recorder::create(&path, "offload_twin_bench", "rig", Layout::default())?
+        .with_params(RecorderParams {
             flush_every_steps,
             ..RecorderParams::default()
         })?;
@@ -70,6 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 link_from_shape: Isometry3::identity(),
                 color_rgba: [200, 200, 200, 255],
             }],
+            meshes: vec![],
         })
         .collect();
     recorder.log_robot_geometry(&links)?;
@@ -112,6 +113,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fill(&mut frame, i);
         fill_s += fill_start.elapsed().as_secs_f64();
         recorder.log_step(i as f64 * DT_S, &frame)?;
+        if let Some(rope) = &frame.rope {
+            recorder.log_scalars(i as f64 * DT_S, &series::rope_series(rope))?;
+        }
     }
     let logged_s = start.elapsed().as_secs_f64() - fill_s;
     let finish_start = Instant::now();

@@ -56,6 +56,15 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
+/// A horizontal reference line across a chart, e.g. the required offload.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    /// Legend label.
+    pub label: String,
+    /// Its value on the y axis.
+    pub y: f64,
+}
+
 /// How a numeric chart draws its series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Style {
@@ -170,6 +179,7 @@ fn draw_mesh(
 fn draw_legend<'a, 'p: 'a>(chart: &mut Chart<'a, 'p>) -> Result<(), String> {
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .label_font((FONT, 15))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
@@ -186,6 +196,20 @@ pub fn xy_chart(
     series: &[Series],
     style: Style,
 ) -> Result<(), PlotError> {
+    xy_chart_with_references(path, title, x_label, y_label, series, style, &[])
+}
+
+/// [`xy_chart`] with horizontal reference lines (dashed, grey shades), which
+/// the y range includes.
+pub fn xy_chart_with_references(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    style: Style,
+    references: &[Reference],
+) -> Result<(), PlotError> {
     let err = draw_err(path);
     register_font().map_err(&err)?;
     let all = || series.iter().flat_map(|s| s.points.iter().copied());
@@ -194,7 +218,21 @@ pub fn xy_chart(
         message: format!("no finite points for `{y_label}` against `{x_label}`"),
     };
     let (x0, x1) = bounds(all().filter(|p| p.1.is_finite()).map(|p| p.0)).ok_or_else(no_data)?;
-    let (y0, y1) = bounds(all().filter(|p| p.0.is_finite()).map(|p| p.1)).ok_or_else(no_data)?;
+    let (y0, y1) = bounds(
+        all()
+            .filter(|p| p.0.is_finite())
+            .map(|p| p.1)
+            .chain(references.iter().map(|r| r.y)),
+    )
+    .ok_or_else(no_data)?;
+    // room above the data for the legend (top right), so that it covers none
+    let legend_rows = series.len() + references.len();
+    let (y0, y1) = if legend_rows > 1 || series.iter().any(|s| !s.label.is_empty()) {
+        let per_row = 0.055 * (y1 - y0);
+        (y0, y1 + per_row * (legend_rows as f64 + 1.0))
+    } else {
+        (y0, y1)
+    };
 
     let root = BitMapBackend::new(path, CHART_SIZE_PX).into_drawing_area();
     let mut chart = new_chart(&root, title, x0..x1, y0..y1).map_err(&err)?;
@@ -225,7 +263,22 @@ pub fn xy_chart(
         anno.label(s.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
     }
-    if series.len() > 1 || series.iter().any(|s| !s.label.is_empty()) {
+    for (i, r) in references.iter().enumerate() {
+        let shade = 90 + 50 * (i as u8 % 3);
+        let c = RGBColor(shade, shade, shade);
+        // dashes: every other 1/60 of the x range
+        let dash = (x1 - x0) / 60.0;
+        let dashes = (0..60).step_by(2).map(|k| {
+            let a = x0 + k as f64 * dash;
+            PathElement::new(vec![(a, r.y), (a + dash, r.y)], c.stroke_width(2))
+        });
+        chart
+            .draw_series(dashes)
+            .map_err(|e| err(e.to_string()))?
+            .label(r.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    if legend_rows > 1 || series.iter().any(|s| !s.label.is_empty()) {
         draw_legend(&mut chart).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))

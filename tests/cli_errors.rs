@@ -28,9 +28,9 @@ fn good_case_prints_json_with_both_keys() {
         String::from_utf8_lossy(&out.stderr)
     );
     let value: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
-    let vertical = value["vertical_error_n"]
+    let vertical = value["geometric_vertical_error_n"]
         .as_f64()
-        .expect("vertical_error_n");
+        .expect("geometric_vertical_error_n");
     let radial = value["radial_error_n"].as_f64().expect("radial_error_n");
     // 117.2 N gives 9.22 N radially (the paper's 9.27 N needs F ≈ 117.8 N).
     assert!((radial - 9.2239).abs() < 1e-3, "{radial}");

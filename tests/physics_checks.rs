@@ -161,9 +161,9 @@ fn fixed_gantry_radial_force_matches_closed_form_and_moves_the_com() {
             o.radial_error_n
         );
         assert!(
-            (o.vertical_error_n - f_z).abs() < 1e-6,
+            (s.geometric_vertical_error_n() - f_z).abs() < 1e-6,
             "{} vs {f_z}",
-            o.vertical_error_n
+            s.geometric_vertical_error_n()
         );
         // towards the exit (−x)
         assert!(o.force_on_robot_world_n.x < 0.0);
@@ -358,7 +358,7 @@ fn same_scenario_and_seed_give_identical_results() {
         [
             r.summary.max_radial_offset_m,
             r.summary.max_radial_error_n,
-            r.summary.max_vertical_error_n,
+            r.summary.max_geometric_vertical_error_n,
         ]
     };
     let (fa, fo) = (figures(&a), figures(&other));

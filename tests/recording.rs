@@ -2,7 +2,9 @@
 //! documented layout is in the file, the `sim_time` timeline spans exactly the
 //! logged steps (none lost to batching, including the partial batch at the end
 //! and the steps still buffered when a run stops early), every step of every
-//! moving entity is there, and the file carries a blueprint.
+//! moving entity is there, meshes are embedded where rerun can draw them and
+//! refused where it cannot, and the file carries a blueprint with the view
+//! properties (camera, legends) rerun's Rust API cannot set.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::FRAC_PI_2;
@@ -10,8 +12,8 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use offload_twin::record::{
-    EventLevel, GantryVisual, LinkShape, LinkVisual, RecordError, Recorder, RecorderParams,
-    RopeFrame, SIM_TIMELINE, ShapeVisual, StepFrame, open_stream, series,
+    Camera, EventLevel, GantryVisual, Layout, LinkShape, LinkVisual, MeshVisual, RecordError,
+    Recorder, RecorderParams, RopeFrame, SIM_TIMELINE, ShapeVisual, StepFrame, open_stream, series,
 };
 use rerun::StoreKind;
 use rerun::external::re_log_encoding::DecoderApp;
@@ -36,7 +38,11 @@ struct EntitySummary {
 struct Contents {
     recording: BTreeMap<String, EntitySummary>,
     timelines: BTreeSet<String>,
+    /// Entities of the last blueprint store in the file (the one the viewer
+    /// applies).
     blueprint_entities: BTreeSet<String>,
+    /// How many blueprint stores the file holds.
+    blueprints: usize,
 }
 
 fn out_path(name: &str) -> PathBuf {
@@ -50,7 +56,9 @@ fn read_back(path: &Path) -> Contents {
         recording: BTreeMap::new(),
         timelines: BTreeSet::new(),
         blueprint_entities: BTreeSet::new(),
+        blueprints: 0,
     };
+    let mut blueprint_id = None;
     for msg in decoder {
         let LogMsg::ArrowMsg(store_id, arrow_msg) = msg.expect("decodable message") else {
             continue;
@@ -58,6 +66,11 @@ fn read_back(path: &Path) -> Contents {
         let chunk = Chunk::from_arrow_msg(&arrow_msg).expect("valid chunk");
         let entity = chunk.entity_path().to_string();
         if store_id.kind() == StoreKind::Blueprint {
+            if blueprint_id.as_ref() != Some(&store_id) {
+                blueprint_id = Some(store_id);
+                contents.blueprint_entities.clear();
+                contents.blueprints += 1;
+            }
             contents.blueprint_entities.insert(entity);
             continue;
         }
@@ -99,6 +112,7 @@ fn robot_links() -> Vec<LinkVisual> {
                 link_from_shape: Isometry3::identity(),
                 color_rgba: grey,
             }],
+            meshes: vec![],
         },
         LinkVisual {
             name: "lf_thigh".into(),
@@ -120,6 +134,7 @@ fn robot_links() -> Vec<LinkVisual> {
                     color_rgba: grey,
                 },
             ],
+            meshes: vec![],
         },
         LinkVisual {
             name: "lf_shank".into(),
@@ -131,8 +146,32 @@ fn robot_links() -> Vec<LinkVisual> {
                 link_from_shape: Isometry3::translation(0.0, 0.0, -0.125),
                 color_rgba: grey,
             }],
+            meshes: vec![],
         },
     ]
+}
+
+/// A tetrahedron as an ASCII STL file, written by the test (no third-party mesh).
+fn tiny_stl(name: &str) -> PathBuf {
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.stl"));
+    let v = [
+        [0.0, 0.0, 0.0],
+        [0.1, 0.0, 0.0],
+        [0.0, 0.1, 0.0],
+        [0.0, 0.0, 0.1],
+    ];
+    let mut text = String::from("solid tetra\n");
+    for [a, b, c] in [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] {
+        text.push_str("facet normal 0 0 0\nouter loop\n");
+        for i in [a, b, c] {
+            let [x, y, z] = v[i];
+            text.push_str(&format!("vertex {x} {y} {z}\n"));
+        }
+        text.push_str("endloop\nendfacet\n");
+    }
+    text.push_str("endsolid tetra\n");
+    std::fs::write(&path, text).expect("the test can write its mesh");
+    path
 }
 
 /// Fills `frame` with a synthetic walking step at step `i`.
@@ -159,6 +198,11 @@ fn synthetic_frame(frame: &mut StepFrame, i: usize) {
         spring_extension_m: 0.4 + 0.01 * t_s,
     });
     frame.gantry_position_m = Some([x_m - 0.05, 0.0]);
+    if i % 2 == 0 {
+        frame
+            .contact_points_world_m
+            .push(Point3::new(x_m, 0.1, 0.0));
+    }
     frame.scalars.push(("power/total_w", 20.0 + t_s));
     frame.scalars.push(("velocity/commanded_x_mps", 0.4));
     frame.scalars.push(("velocity/actual_x_mps", 0.38));
@@ -175,7 +219,12 @@ fn write_run(recorder: &mut Recorder, steps: usize) {
     let mut frame = StepFrame::default();
     for i in 0..steps {
         synthetic_frame(&mut frame, i);
-        recorder.log_step(i as f64 * DT_S, &frame).unwrap();
+        let t_s = i as f64 * DT_S;
+        recorder.log_step(t_s, &frame).unwrap();
+        let rope = frame.rope.expect("the synthetic frame has a rope");
+        recorder
+            .log_scalars(t_s, &series::rope_series(&rope))
+            .unwrap();
     }
     recorder
         .log_event(0.5, EventLevel::Info, "command: walk at 0.4 m/s")
@@ -190,8 +239,10 @@ fn expected_moving_entities(prefix: &str) -> Vec<String> {
         "rope",
         "springs",
         "gantry",
+        "contacts",
         "forces/tension",
-        "forces/error",
+        "forces/radial_error",
+        "forces/offload_error",
         "plots/power/total_w",
         "plots/velocity/commanded_x_mps",
         "plots/velocity/actual_x_mps",
@@ -201,8 +252,9 @@ fn expected_moving_entities(prefix: &str) -> Vec<String> {
     .collect();
     for derived in [
         series::RADIAL_OFFSET_M,
-        series::RADIAL_FORCE_N,
-        series::VERTICAL_FORCE_N,
+        series::RADIAL_ERROR_N,
+        series::GEOMETRIC_VERTICAL_ERROR_N,
+        series::OFFLOAD_ERROR_N,
         series::TENSION_N,
         series::OFFLOAD_VERTICAL_N,
         series::SPRING_EXTENSION_M,
@@ -234,7 +286,15 @@ fn assert_all_steps(contents: &Contents, prefix: &str, steps: usize) {
 #[test]
 fn recording_has_every_entity_and_the_full_time_range() {
     let path = out_path("single");
-    let mut recorder = Recorder::create(&path, "offload_twin_test", "rig")
+    let layout = Layout {
+        camera: Some(Camera {
+            eye_world_m: [3.0, -4.0, 2.0],
+            look_at_world_m: [0.0, 0.0, 1.0],
+            follow: Some("gantry".into()),
+        }),
+        ..Layout::all_groups(&[])
+    };
+    let mut recorder = Recorder::create(&path, "offload_twin_test", "rig", layout)
         .unwrap()
         // 50 steps in batches of 16: three full batches and a partial one.
         .with_params(RecorderParams {
@@ -311,25 +371,119 @@ fn recording_has_every_entity_and_the_full_time_range() {
     assert_eq!(events.sim_time_rows, 1);
     assert_eq!(events.sim_time_range_ns, Some((500_000_000, 500_000_000)));
 
-    // The blueprint store is there, with a viewport and views.
-    assert!(
-        contents.blueprint_entities.contains("/viewport"),
+    // The blueprint store is there, with a viewport and views. The run logged
+    // an event, so the blueprint was sent again at the end with the event log.
+    assert_eq!(contents.blueprints, 2);
+    let bp = &contents.blueprint_entities;
+    assert!(bp.contains("/viewport"), "{bp:?}");
+    let is_view = |e: &&String| e.matches('/').count() == 2 && e.starts_with("/view/");
+    // One 3D view, the event log, the eight plot groups; no "other".
+    assert_eq!(bp.iter().filter(is_view).count(), 10, "{bp:?}");
+    // The properties the Rust API cannot set: the camera and the legends.
+    assert_eq!(
+        bp.iter().filter(|e| e.ends_with("/EyeControls3D")).count(),
+        1,
+        "{bp:?}"
+    );
+    assert_eq!(
+        bp.iter().filter(|e| e.ends_with("/PlotLegend")).count(),
+        8,
+        "{bp:?}"
+    );
+}
+
+#[test]
+fn a_run_without_events_has_no_event_log_and_one_blueprint() {
+    let path = out_path("no-events");
+    let layout = Layout {
+        groups: vec![series::POWER],
+        ..Layout::default()
+    };
+    let mut recorder = Recorder::create(&path, "offload_twin_test", "rig", layout).unwrap();
+    recorder
+        .log_scalars(0.0, &[("power/total_w", 1.0)])
+        .unwrap();
+    recorder.finish().unwrap();
+    let contents = read_back(&path);
+    assert_eq!(contents.blueprints, 1);
+    let is_view = |e: &&String| e.matches('/').count() == 2 && e.starts_with("/view/");
+    // the 3D view and the one plot with data
+    assert_eq!(
+        contents.blueprint_entities.iter().filter(is_view).count(),
+        2,
         "{:?}",
         contents.blueprint_entities
     );
-    let views = contents
-        .blueprint_entities
-        .iter()
-        .filter(|e| e.starts_with("/view/") && !e.ends_with("ViewContents"))
-        .count();
-    // One 3D view, the event log, seven plot groups and "other".
-    assert_eq!(views, 10, "{:?}", contents.blueprint_entities);
+}
+
+#[test]
+fn meshes_are_embedded_with_their_placement_and_unknown_formats_refused() {
+    let path = out_path("meshes");
+    let mut recorder =
+        Recorder::create(&path, "offload_twin_test", "rig", Layout::default()).unwrap();
+    let mut links = robot_links();
+    links[1].meshes.push(MeshVisual {
+        path: tiny_stl("tetra"),
+        link_from_mesh: Isometry3::translation(0.05, 0.0, 0.0),
+        scale: [2.0, 2.0, 2.0],
+        color_rgba: [235, 140, 45, 255],
+    });
+    recorder.log_robot_geometry(&links).unwrap();
+    recorder.finish().unwrap();
+    let contents = read_back(&path);
+    let mesh = &contents.recording["/rig/robot/lf_thigh/mesh_0"];
+    assert!(mesh.static_components.contains("Asset3D:blob"), "{mesh:?}");
+    assert!(
+        mesh.static_components.contains("Asset3D:albedo_factor"),
+        "{mesh:?}"
+    );
+    assert!(
+        mesh.static_components.contains("Transform3D:scale"),
+        "{mesh:?}"
+    );
+
+    let mut recorder = Recorder::create(
+        &out_path("meshes-dae"),
+        "offload_twin_test",
+        "rig",
+        Layout::default(),
+    )
+    .unwrap();
+    let mut links = robot_links();
+    links[2].meshes.push(MeshVisual {
+        path: PathBuf::from("shank.dae"),
+        link_from_mesh: Isometry3::identity(),
+        scale: [1.0; 3],
+        color_rgba: [255; 4],
+    });
+    let err = recorder.log_robot_geometry(&links).unwrap_err();
+    assert!(
+        matches!(&err, RecordError::MeshFormat { link, .. } if link == "lf_shank"),
+        "{err}"
+    );
+    let mut links = robot_links();
+    links[2].meshes.push(MeshVisual {
+        path: PathBuf::from("does-not-exist.stl"),
+        link_from_mesh: Isometry3::identity(),
+        scale: [1.0; 3],
+        color_rgba: [255; 4],
+    });
+    let err = recorder.log_robot_geometry(&links).unwrap_err();
+    assert!(
+        matches!(&err, RecordError::MeshRead { link, .. } if link == "lf_shank"),
+        "{err}"
+    );
 }
 
 #[test]
 fn two_runs_share_one_file_side_by_side() {
     let path = out_path("two-runs");
-    let stream = open_stream(&path, "offload_twin_test", &["rig", "ideal"]).unwrap();
+    let stream = open_stream(
+        &path,
+        "offload_twin_test",
+        &Layout::all_groups(&["rig", "ideal"]),
+    )
+    .unwrap();
     let mut rig = Recorder::with_stream(stream.clone(), "rig").unwrap();
     let mut ideal = Recorder::with_stream(stream, "ideal").unwrap();
     write_run(&mut rig, STEPS);
@@ -346,7 +500,8 @@ fn two_runs_share_one_file_side_by_side() {
 fn a_run_that_stops_early_keeps_its_buffered_steps() {
     let path = out_path("early-stop");
     {
-        let mut recorder = Recorder::create(&path, "offload_twin_test", "rig").unwrap();
+        let mut recorder =
+            Recorder::create(&path, "offload_twin_test", "rig", Layout::default()).unwrap();
         // 7 steps, fewer than one batch (1000): they are only buffered when the run stops.
         write_run(&mut recorder, 7);
         recorder
@@ -366,7 +521,8 @@ fn a_run_that_stops_early_keeps_its_buffered_steps() {
 #[test]
 fn bad_input_is_an_error_not_a_panic() {
     let path = out_path("bad-input");
-    let mut recorder = Recorder::create(&path, "offload_twin_test", "rig").unwrap();
+    let mut recorder =
+        Recorder::create(&path, "offload_twin_test", "rig", Layout::default()).unwrap();
     recorder.log_robot_geometry(&robot_links()).unwrap();
 
     let mut frame = StepFrame::default();
@@ -394,7 +550,13 @@ fn bad_input_is_an_error_not_a_panic() {
     assert!(Recorder::with_stream(rerun::RecordingStream::disabled(), "rig/").is_err());
 
     let duplicate = vec![robot_links()[0].clone(), robot_links()[0].clone()];
-    let mut other = Recorder::create(&out_path("bad-input-2"), "offload_twin_test", "rig").unwrap();
+    let mut other = Recorder::create(
+        &out_path("bad-input-2"),
+        "offload_twin_test",
+        "rig",
+        Layout::default(),
+    )
+    .unwrap();
     assert!(matches!(
         other.log_robot_geometry(&duplicate),
         Err(RecordError::DuplicateLinkName { .. })

@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SUMMARY_KEYS: [&str; 19] = [
+const SUMMARY_KEYS: [&str; 20] = [
     "duration_s",
     "fell",
     "mean_power_w",
@@ -25,7 +25,8 @@ const SUMMARY_KEYS: [&str; 19] = [
     "yaw_rate_error_mean_radps",
     "max_radial_offset_m",
     "max_radial_error_n",
-    "max_vertical_error_n",
+    "max_geometric_vertical_error_n",
+    "max_abs_offload_error_n",
     "mean_offload_n",
     "min_offload_n",
     "max_offload_n",
@@ -100,7 +101,12 @@ fn run_writes_summary_timeseries_and_recording() {
     assert!(summary["mean_offload_n"].as_f64().expect("number") > 100.0);
 
     let (header, rows) = csv_rows(&out.join("timeseries.csv"));
-    assert_eq!(rows.len(), 20, "0.4 s at 50 Hz");
+    // the default sample rate at the default 2 ms step: 250 Hz, from t = 0
+    assert_eq!(rows.len(), 100, "0.4 s at 250 Hz");
+    let t_s: Vec<f64> = rows.iter().map(|r| r[0].parse().expect("t_s")).collect();
+    for (n, t) in t_s.iter().enumerate() {
+        assert!((t - n as f64 * 0.004).abs() < 1e-9, "row {n} at t = {t} s");
+    }
     for column in [
         "t_s",
         "base_x_m",
@@ -119,7 +125,8 @@ fn run_writes_summary_timeseries_and_recording() {
         "rope_angle_rad",
         "radial_offset_m",
         "radial_error_n",
-        "vertical_error_n",
+        "geometric_vertical_error_n",
+        "offload_error_n",
         "gantry_x_m",
         "gantry_vx_mps",
         "contact_FL_shank",

@@ -19,7 +19,7 @@ pub struct ErrorsArgs {
     /// Radial (horizontal) offset r of the attachment from below the exit, m; finite, ≥ 0.
     #[arg(long = "radius-m", allow_negative_numbers = true)]
     pub radius_m: f64,
-    /// Print one JSON object with `vertical_error_n` and `radial_error_n`.
+    /// Print one JSON object with `geometric_vertical_error_n` and `radial_error_n`.
     #[arg(long)]
     pub json: bool,
 }
@@ -27,8 +27,8 @@ pub struct ErrorsArgs {
 /// The two error forces, N.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ErrorForces {
-    /// Vertical shortfall F_ε,z, N.
-    pub vertical_error_n: f64,
+    /// The paper's geometric vertical error F_ε,z (the lift lost to the tilt), N.
+    pub geometric_vertical_error_n: f64,
     /// Horizontal disturbance F_ε,r, N.
     pub radial_error_n: f64,
 }
@@ -57,7 +57,7 @@ pub fn compute(args: &ErrorsArgs) -> Result<ErrorForces, String> {
         }
     }
     Ok(ErrorForces {
-        vertical_error_n: rig::off_vertical::vertical_error_n(
+        geometric_vertical_error_n: rig::off_vertical::vertical_error_n(
             args.force_n,
             args.height_m,
             args.radius_m,
@@ -94,8 +94,14 @@ pub fn run(args: &ErrorsArgs) -> ExitCode {
             args.height_m,
             args.radius_m
         );
-        crate::outln!("  vertical error F_z = {:.4} N", forces.vertical_error_n);
-        crate::outln!("  radial error   F_r = {:.4} N", forces.radial_error_n);
+        crate::outln!(
+            "  geometric vertical error F_ε,z = {:.4} N",
+            forces.geometric_vertical_error_n
+        );
+        crate::outln!(
+            "  radial error             F_ε,r = {:.4} N",
+            forces.radial_error_n
+        );
     }
     ExitCode::SUCCESS
 }
@@ -117,7 +123,7 @@ mod tests {
     fn paper_case_and_bad_values() {
         let forces = compute(&args(117.2, 1.9, 0.15)).expect("valid");
         assert!((forces.radial_error_n - 9.2239).abs() < 1e-3);
-        assert!(forces.vertical_error_n < 0.37);
+        assert!(forces.geometric_vertical_error_n < 0.37);
         for bad in [
             args(-1.0, 1.9, 0.1),
             args(f64::NAN, 1.9, 0.1),

@@ -142,11 +142,22 @@ pub fn summary_table(s: &Summary) -> String {
                 with_unit(F::MaxRadialOffsetM, s.max_radial_offset_m, 4),
             ),
             (
-                "max F_r / |F_z|",
+                "max tilt F_ε,r / F_ε,z",
                 format!(
                     "{} / {}",
                     with_unit(F::MaxRadialErrorN, s.max_radial_error_n, 3),
-                    with_unit(F::MaxVerticalErrorN, s.max_vertical_error_n, 3)
+                    with_unit(
+                        F::MaxGeometricVerticalErrorN,
+                        s.max_geometric_vertical_error_n,
+                        3
+                    )
+                ),
+            ),
+            (
+                "max |offload error|",
+                format!(
+                    "{} (required − vertical force)",
+                    with_unit(F::MaxAbsOffloadErrorN, s.max_abs_offload_error_n, 2)
                 ),
             ),
         ]);

@@ -142,9 +142,13 @@ figures! {
     MaxRadialOffsetM = "max_radial_offset_m", "m", Summary, Lower,
         "largest radial offset r", |r| r.summary().max_radial_offset_m;
     MaxRadialErrorN = "max_radial_error_n", "N", Summary, Lower,
-        "largest horizontal rope force F_r", |r| r.summary().max_radial_error_n;
-    MaxVerticalErrorN = "max_vertical_error_n", "N", Summary, Lower,
-        "largest |F_z| (tension minus vertical force)", |r| r.summary().max_vertical_error_n;
+        "largest horizontal rope force F_ε,r", |r| r.summary().max_radial_error_n;
+    MaxGeometricVerticalErrorN = "max_geometric_vertical_error_n", "N", Summary, Lower,
+        "largest geometric vertical error |F_ε,z| (paper: tension minus vertical force)",
+        |r| r.summary().max_geometric_vertical_error_n;
+    MaxAbsOffloadErrorN = "max_abs_offload_error_n", "N", Summary, Lower,
+        "largest |offload error| (required offload minus vertical rope force)",
+        |r| r.summary().max_abs_offload_error_n;
     MeanOffloadN = "mean_offload_n", "N", Summary, Neither,
         "mean offload force", |r| r.summary().mean_offload_n;
     MinOffloadN = "min_offload_n", "N", Summary, Neither,
@@ -191,11 +195,11 @@ figures! {
         "radial offset r, 95th percentile",
         |r| r.rope(|rig| series::quantile(rig.iter().map(|s| s.output.radial_offset_m).collect(), 0.95));
     RadialErrorMeanN = "radial_error_mean_n", "N", Rope, Lower,
-        "horizontal rope force F_r, mean",
+        "horizontal rope force F_ε,r, mean",
         |r| r.rope(|rig| series::mean_std(rig.iter().map(|s| s.output.radial_error_n.abs())).0);
-    VerticalErrorMeanN = "vertical_error_mean_n", "N", Rope, Lower,
-        "|F_z|, mean",
-        |r| r.rope(|rig| series::mean_std(rig.iter().map(|s| s.output.vertical_error_n.abs())).0);
+    GeometricVerticalErrorMeanN = "geometric_vertical_error_mean_n", "N", Rope, Lower,
+        "geometric vertical error |F_ε,z|, mean",
+        |r| r.rope(|rig| series::mean_std(rig.iter().map(|s| s.geometric_vertical_error_n().abs())).0);
     OffloadRangeN = "offload_range_n", "N", Rope, Lower,
         "largest minus smallest offload", |r| r.rope(series::offload_range_n);
     OffloadErrorRmsN = "offload_error_rms_n", "N", Rope, Lower,

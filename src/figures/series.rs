@@ -14,7 +14,7 @@
 //! - **stance width**: mean over the control steps of the lateral spread
 //!   (largest minus smallest y, base heading frame) of the foot points, m;
 //! - **rope figures** (mode `rig`): mean and 95th percentile of the radial
-//!   offset r, mean F_r and |F_z|, the range of the offload force, the RMS of
+//!   offset r, mean F_ε,r and the geometric |F_ε,z|, the range of the offload force, the RMS of
 //!   the offload's departure from the required offload (the vertical force
 //!   error), and the offload hysteresis: mean offload while the attachment
 //!   moves down minus mean offload while it moves up (faster than

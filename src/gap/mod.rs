@@ -255,11 +255,15 @@ pub fn run_gap(envs: &Environments, opts: &GapOptions) -> Result<GapResult, GapE
     let stream = if opts.record {
         let path = opts.out_dir.join(RECORDING_FILE);
         Some(
-            crate::record::open_stream(&path, "offload-twin-gap", &[IDEAL_PREFIX, RIG_PREFIX])
-                .map_err(|e| GapError::Output {
-                    path,
-                    message: e.to_string(),
-                })?,
+            crate::record::open_stream(
+                &path,
+                "offload-twin-gap",
+                &crate::record::Layout::all_groups(&[IDEAL_PREFIX, RIG_PREFIX]),
+            )
+            .map_err(|e| GapError::Output {
+                path,
+                message: e.to_string(),
+            })?,
         )
     } else {
         None

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::{GapError, GapResult, RunFigures};
 use crate::figures::{FIGURES, Figure, Figures};
-use crate::plot::{Series, Style, xy_chart};
+use crate::plot::{Reference, Series, Style, xy_chart_with_references};
 use crate::sim::StepRecord;
 
 /// JSON file name.
@@ -305,7 +305,8 @@ type Panel = (
     fn(&StepRecord) -> Option<f64>,
 );
 
-/// The overlay plots: file, title, y label, value.
+/// The overlay plots, ideal and rig over the zoom window ([`zoom_window`]):
+/// file, title, y label, value.
 pub const PANELS: &[Panel] = &[
     ("base-height.png", "Base height", "z [m]", |r| {
         Some(r.base_position_m[2])
@@ -328,28 +329,108 @@ pub const PANELS: &[Panel] = &[
     ("ground-load.png", "Vertical ground load", "F [N]", |r| {
         Some(r.ground_load_n)
     }),
-    ("offload.png", "Offload force (rig)", "F [N]", |r| {
-        r.rig.as_ref().map(|s| s.offload_n())
-    }),
     ("radial-offset.png", "Radial offset r (rig)", "r [m]", |r| {
         r.rig.as_ref().map(|s| s.output.radial_offset_m)
     }),
 ];
 
-/// Draw the overlay plots into `dir`; returns the files written. A panel
-/// with no data in either run (rig figures in mode ideal) shows the rig
-/// alone; a panel with none at all is skipped.
+/// The offload force over the zoom window with its reference lines.
+pub const OFFLOAD_PNG: &str = "offload.png";
+/// The offload force against the rope's speed: the friction loop.
+pub const FRICTION_LOOP_PNG: &str = "offload-vs-rope-speed.png";
+
+/// Gait cycles the zoomed charts show.
+pub const ZOOM_GAIT_CYCLES: f64 = 3.0;
+/// Window length when the gait frequency is unknown, s.
+pub const ZOOM_DEFAULT_S: f64 = 1.2;
+
+/// The run's records to chart: the samples (`output.sample_rate_hz`) where
+/// kept, else the control steps.
+fn records(run: &RunFigures) -> Option<&[StepRecord]> {
+    let result = run.result.as_ref()?;
+    Some(if result.samples.is_empty() {
+        &result.series
+    } else {
+        &result.samples
+    })
+}
+
+/// The window the charts zoom to, s: [`ZOOM_GAIT_CYCLES`] gait cycles of the
+/// rig run (its `gait_frequency_hz`; [`ZOOM_DEFAULT_S`] when unknown), ending
+/// in the middle of the longer part of the run that is left after the first
+/// cycles (the start-up), clipped to the run.
+pub fn zoom_window(result: &GapResult) -> Option<(f64, f64)> {
+    let end_s = [&result.rig, &result.ideal]
+        .iter()
+        .filter_map(|run| records(run)?.last().map(|r| r.t_s))
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !end_s.is_finite() || end_s <= 0.0 {
+        return None;
+    }
+    let gait_hz = result.rig.get(Figure::GaitFrequencyHz);
+    let length_s = if gait_hz.is_finite() && gait_hz > 0.0 {
+        ZOOM_GAIT_CYCLES / gait_hz
+    } else {
+        ZOOM_DEFAULT_S
+    };
+    let length_s = length_s.min(end_s);
+    let middle_s = 0.5 * end_s;
+    let start_s = (middle_s - 0.5 * length_s).max(0.0);
+    Some((start_s, (start_s + length_s).min(end_s)))
+}
+
+fn window_label((a, b): (f64, f64)) -> String {
+    format!("t = {a:.2} – {b:.2} s")
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw(
+    path: PathBuf,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    style: Style,
+    references: &[Reference],
+    written: &mut Vec<PathBuf>,
+) -> Result<(), GapError> {
+    match xy_chart_with_references(&path, title, x_label, y_label, series, style, references) {
+        Ok(()) => {
+            written.push(path);
+            Ok(())
+        }
+        Err(crate::plot::PlotError::NoData { .. }) => Ok(()),
+        Err(e) => Err(GapError::Output {
+            path,
+            message: e.to_string(),
+        }),
+    }
+}
+
+/// Draw the charts into `dir`; returns the files written:
+///
+/// - the overlays of [`PANELS`], ideal and rig, zoomed to [`zoom_window`] so
+///   that the two can be told apart (a panel with no data in either run, rig
+///   figures in mode ideal, shows the rig alone; one with none is skipped);
+/// - [`OFFLOAD_PNG`]: the rig's offload force (vertical rope force F_v) and
+///   tension over the window, with the required offload and the run's mean
+///   offload as reference lines;
+/// - [`FRICTION_LOOP_PNG`]: F_v against the spring extension rate (the rope's
+///   speed) over the window: friction in the springs and the guide opens the
+///   loop, the rope's inertia tilts it.
 pub fn plots(result: &GapResult, dir: &Path) -> Result<Vec<PathBuf>, GapError> {
     let mut written = Vec::new();
+    let Some(window) = zoom_window(result) else {
+        return Ok(written);
+    };
+    let in_window = |r: &&StepRecord| r.t_s >= window.0 && r.t_s <= window.1;
     for (file, title, y_label, value) in PANELS {
         let series: Vec<Series> = [("ideal", &result.ideal), ("rig", &result.rig)]
             .into_iter()
             .filter_map(|(label, run)| {
-                let points: Vec<(f64, f64)> = run
-                    .result
-                    .as_ref()?
-                    .series
+                let points: Vec<(f64, f64)> = records(run)?
                     .iter()
+                    .filter(in_window)
                     .filter_map(|r| value(r).map(|v| (r.t_s, v)))
                     .collect();
                 (!points.is_empty()).then(|| Series {
@@ -361,18 +442,82 @@ pub fn plots(result: &GapResult, dir: &Path) -> Result<Vec<PathBuf>, GapError> {
         if series.is_empty() {
             continue;
         }
-        let path = dir.join(file);
-        match xy_chart(&path, title, "t [s]", y_label, &series, Style::Line) {
-            Ok(()) => written.push(path),
-            Err(crate::plot::PlotError::NoData { .. }) => {}
-            Err(e) => {
-                return Err(GapError::Output {
-                    path,
-                    message: e.to_string(),
-                });
-            }
-        }
+        let title = format!("{title}, {}", window_label(window));
+        draw(
+            dir.join(file),
+            &title,
+            "t [s]",
+            y_label,
+            &series,
+            Style::Line,
+            &[],
+            &mut written,
+        )?;
     }
+    let Some(rig) = records(&result.rig) else {
+        return Ok(written);
+    };
+    let rig_points = |f: fn(&StepRecord) -> Option<(f64, f64)>| -> Vec<(f64, f64)> {
+        rig.iter().filter(in_window).filter_map(f).collect()
+    };
+    let vertical = rig_points(|r| r.rig.as_ref().map(|s| (r.t_s, s.offload_n())));
+    if vertical.is_empty() {
+        return Ok(written);
+    }
+    let mut references = Vec::new();
+    if let Some(summary) = result.rig.result.as_ref().map(|r| &r.summary) {
+        references.push(Reference {
+            label: format!("required offload {:.1} N", summary.required_offload_n),
+            y: summary.required_offload_n,
+        });
+        references.push(Reference {
+            label: format!("mean offload (whole run) {:.1} N", summary.mean_offload_n),
+            y: summary.mean_offload_n,
+        });
+    }
+    draw(
+        dir.join(OFFLOAD_PNG),
+        &format!("Offload force (rig), {}", window_label(window)),
+        "t [s]",
+        "F [N]",
+        &[
+            Series {
+                label: "vertical rope force F_v".into(),
+                points: vertical,
+            },
+            Series {
+                label: "rope tension T".into(),
+                points: rig_points(|r| {
+                    r.rig
+                        .as_ref()
+                        .map(|s| (r.t_s, s.output.tension_robot_side_n))
+                }),
+            },
+        ],
+        Style::Line,
+        &references,
+        &mut written,
+    )?;
+    draw(
+        dir.join(FRICTION_LOOP_PNG),
+        &format!(
+            "Offload force against rope speed (rig), {}",
+            window_label(window)
+        ),
+        "spring extension rate = rope speed at the springs [m/s]",
+        "F_v [N]",
+        &[Series {
+            label: "F_v".into(),
+            points: rig_points(|r| {
+                r.rig
+                    .as_ref()
+                    .map(|s| (s.output.spring_velocity_mps, s.offload_n()))
+            }),
+        }],
+        Style::Line,
+        &references[..references.len().min(1)],
+        &mut written,
+    )?;
     Ok(written)
 }
 

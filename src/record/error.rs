@@ -88,4 +88,30 @@ pub enum RecordError {
         /// The rejected time, in seconds.
         t_s: f64,
     },
+
+    /// The blueprint could not be built.
+    #[error("the recording's blueprint could not be built: {0}")]
+    Blueprint(String),
+
+    /// A link mesh is in a format rerun cannot draw.
+    #[error(
+        "link `{link}`: mesh {path} has a format rerun cannot draw (allowed: .stl, .obj, .gltf, .glb)"
+    )]
+    MeshFormat {
+        /// Link name.
+        link: String,
+        /// The mesh file.
+        path: std::path::PathBuf,
+    },
+
+    /// A link mesh could not be read.
+    #[error("link `{link}`: cannot read mesh {path}: {source}")]
+    MeshRead {
+        /// Link name.
+        link: String,
+        /// The mesh file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
 }

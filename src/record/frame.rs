@@ -4,6 +4,8 @@
 //! at the boundary, so the coupled simulation can fill it from the robot's engine
 //! and the rig models without the recorder knowing either.
 
+use std::path::PathBuf;
+
 use nalgebra::{Isometry3, Point3, Vector3};
 
 /// One visual primitive of a link, in the link's frame.
@@ -49,7 +51,28 @@ pub struct ShapeVisual {
     pub color_rgba: [u8; 4],
 }
 
-/// The visual of one link: its name (the entity name) and its shapes.
+/// A mesh file placed on a link, drawn by rerun's `Asset3D`.
+///
+/// rerun reads STL, OBJ, glTF and GLB; other formats (e.g. COLLADA `.dae`)
+/// are rejected by [`super::Recorder::log_robot_geometry`]
+/// ([`super::RecordError::MeshFormat`]), so the caller draws something else
+/// for them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshVisual {
+    /// The mesh file; read once, when the geometry is logged.
+    pub path: PathBuf,
+    /// Where the mesh sits on the link: `p_in_link = link_from_mesh * (scale ∘ p_in_mesh)`.
+    pub link_from_mesh: Isometry3<f64>,
+    /// Scale along the mesh's x, y, z (URDF `scale`; 1 for metres).
+    pub scale: [f64; 3],
+    /// Tint as sRGB red, green, blue, alpha (multiplies the mesh's own colours).
+    pub color_rgba: [u8; 4],
+}
+
+/// File extensions rerun's `Asset3D` can draw (lower case).
+pub const MESH_EXTENSIONS: [&str; 4] = ["stl", "obj", "gltf", "glb"];
+
+/// The visual of one link: its name (the entity name), its shapes and meshes.
 ///
 /// The link's index in the slice given to [`super::Recorder::log_robot_geometry`]
 /// is the index that [`StepFrame::link_poses`] refers to.
@@ -60,6 +83,8 @@ pub struct LinkVisual {
     pub name: String,
     /// The shapes drawn for this link (may be empty: then only the frame moves).
     pub shapes: Vec<ShapeVisual>,
+    /// The meshes drawn for this link, each at `<prefix>/robot/<name>/mesh_<k>`.
+    pub meshes: Vec<MeshVisual>,
 }
 
 /// The gantry's outline, drawn as a wireframe box standing on the floor.
@@ -80,9 +105,13 @@ pub struct RopeFrame {
     pub attachment_world_m: Point3<f64>,
     /// Rope tension at the robot, N (≥ 0; 0 when slack).
     pub tension_n: f64,
-    /// Rope force on the robot minus the ideal offload force (the target lift,
-    /// straight up), world frame, N. Its horizontal part is the paper's F_r; minus
-    /// its vertical part is the paper's F_z when the tension equals the target.
+    /// Rope force on the robot minus the required offload force (the lift
+    /// that makes the robot feel the target gravity, straight up), world frame,
+    /// N. Its horizontal part is the paper's F_ε,r; minus its vertical part is
+    /// the offload error (required offload − the rope's vertical force), which
+    /// holds the spring's force error, friction and the rope's dynamics as well
+    /// as the tilt (the paper's geometric F_ε,z alone is tension − vertical
+    /// force, see [`super::series`]).
     pub error_force_world_n: Vector3<f64>,
     /// Extension of the constant-force springs from their rest stop, m.
     pub spring_extension_m: f64,
@@ -100,7 +129,12 @@ pub struct StepFrame {
     pub rope: Option<RopeFrame>,
     /// Gantry position on the floor, world x and y, m (`None` without a gantry).
     pub gantry_position_m: Option<[f64; 2]>,
-    /// Named time series, e.g. `("power/total_w", 23.4)`.
+    /// Where the feet touch the floor this step, world frame, m (feet not in
+    /// contact are left out); drawn as markers at `<prefix>/robot/contacts`.
+    pub contact_points_world_m: Vec<Point3<f64>>,
+    /// Named time series, e.g. `("power/total_w", 23.4)`, logged at this
+    /// step's time (series sampled faster than the steps go through
+    /// [`super::Recorder::log_scalars`] instead).
     ///
     /// The part before the first `/` is the plot the series is drawn in (see
     /// [`super::series`]); the name becomes the entity `<prefix>/plots/<name>`.
@@ -114,6 +148,7 @@ impl StepFrame {
         self.link_poses.clear();
         self.rope = None;
         self.gantry_position_m = None;
+        self.contact_points_world_m.clear();
         self.scalars.clear();
     }
 }

@@ -16,10 +16,18 @@ pub struct RecorderParams {
     /// (about a third of the 1.9 m guide height). Range: finite, > 0.
     pub tension_arrow_n_per_m: f64,
 
-    /// Force per metre of arrow length for the error-force arrow, N/m.
-    /// Default 20 N/m, so the paper's worst horizontal error (9.27 N at r = 0.15 m)
-    /// draws as a 0.46 m arrow. Range: finite, > 0.
-    pub error_arrow_n_per_m: f64,
+    /// Force per metre of arrow length for the horizontal error-force arrow
+    /// F_ε,r, N/m. Default 20 N/m, so the paper's worst horizontal error
+    /// (9.27 N at r = 0.15 m) draws as a 0.46 m arrow. Range: finite, > 0.
+    pub radial_error_arrow_n_per_m: f64,
+
+    /// Force per metre of arrow length for the vertical offload-error arrow
+    /// (F_v − F_req), N/m. Default 50 N/m, so the ±20 N swing of the rig
+    /// walk's offload error over a control period draws as at most a 0.4 m
+    /// arrow. The arrow never reaches below the attachment: a shortfall
+    /// (the missing lift pushes the robot down) ends at the attachment, a
+    /// surplus starts there. Range: finite, > 0.
+    pub offload_error_arrow_n_per_m: f64,
 
     /// Where the top of the spring-extension bar is drawn, relative to the guide
     /// exit, in the world frame, m. Default `[0.0, 0.25, 0.0]` (a quarter metre to
@@ -40,7 +48,8 @@ impl Default for RecorderParams {
     fn default() -> Self {
         Self {
             tension_arrow_n_per_m: 200.0,
-            error_arrow_n_per_m: 20.0,
+            radial_error_arrow_n_per_m: 20.0,
+            offload_error_arrow_n_per_m: 50.0,
             spring_bar_offset_m: [0.0, 0.25, 0.0],
             flush_every_steps: 1000,
         }
@@ -51,7 +60,14 @@ impl RecorderParams {
     /// Checks every field against its documented range.
     pub fn validate(&self) -> Result<(), RecordError> {
         positive("tension_arrow_n_per_m", self.tension_arrow_n_per_m)?;
-        positive("error_arrow_n_per_m", self.error_arrow_n_per_m)?;
+        positive(
+            "radial_error_arrow_n_per_m",
+            self.radial_error_arrow_n_per_m,
+        )?;
+        positive(
+            "offload_error_arrow_n_per_m",
+            self.offload_error_arrow_n_per_m,
+        )?;
         if !self.spring_bar_offset_m.iter().all(|v| v.is_finite()) {
             return Err(RecordError::InvalidParam {
                 name: "spring_bar_offset_m",
@@ -94,11 +110,11 @@ mod tests {
     #[test]
     fn bad_values_name_the_field() {
         let params = RecorderParams {
-            error_arrow_n_per_m: 0.0,
+            radial_error_arrow_n_per_m: 0.0,
             ..RecorderParams::default()
         };
         let message = params.validate().unwrap_err().to_string();
-        assert!(message.contains("error_arrow_n_per_m"), "{message}");
+        assert!(message.contains("radial_error_arrow_n_per_m"), "{message}");
 
         let params = RecorderParams {
             flush_every_steps: 0,

@@ -13,13 +13,15 @@ use std::path::Path;
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rerun::components::FillMode;
 use rerun::{
-    Arrows3D, Boxes3D, Capsules3D, Color, Cylinders3D, Ellipsoids3D, EntityPath, EntityPathPart,
-    LineStrips3D, Quaternion, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
-    TextLog, TimeColumn, Transform3D, ViewCoordinates,
+    Arrows3D, Asset3D, Boxes3D, Capsules3D, Color, Cylinders3D, Ellipsoids3D, EntityPath,
+    EntityPathPart, LineStrips3D, Points3D, Quaternion, RecordingStream, RecordingStreamBuilder,
+    Scalars, SeriesLines, TextLog, TimeColumn, Transform3D, ViewCoordinates,
 };
 
-use super::blueprint::blueprint_for;
-use super::frame::{EventLevel, GantryVisual, LinkShape, LinkVisual, RopeFrame, StepFrame};
+use super::blueprint::{Layout, send_blueprint};
+use super::frame::{
+    EventLevel, GantryVisual, LinkShape, LinkVisual, MESH_EXTENSIONS, RopeFrame, StepFrame,
+};
 use super::{RecordError, RecorderParams, SIM_TIMELINE, series};
 
 /// Line radius of the rope, m.
@@ -28,9 +30,35 @@ const ROPE_RADIUS_M: f32 = 0.004;
 const SPRING_BAR_RADIUS_M: f32 = 0.02;
 /// Shaft radius of the force arrows, m.
 const ARROW_RADIUS_M: f32 = 0.008;
+/// Radius of the markers where the feet touch the floor, m.
+const CONTACT_RADIUS_M: f32 = 0.03;
 
-/// Opens an `.rrd` file for writing and sends the blueprint for the runs that
-/// will be logged into it under `prefixes`.
+/// Colours of the scene, sRGB: each role its own hue.
+pub mod colors {
+    /// The rope (Dyneema is white).
+    pub const ROPE: [u8; 3] = [235, 235, 235];
+    /// The spring-extension bar.
+    pub const SPRINGS: [u8; 3] = [60, 200, 90];
+    /// The tension arrow.
+    pub const TENSION: [u8; 3] = [40, 120, 240];
+    /// The horizontal error-force arrow F_ε,r.
+    pub const RADIAL_ERROR: [u8; 3] = [220, 60, 220];
+    /// The vertical offload-error arrow.
+    pub const OFFLOAD_ERROR: [u8; 3] = [235, 45, 45];
+    /// The gantry frame.
+    pub const GANTRY: [u8; 3] = [150, 150, 150];
+    /// Feet in contact with the floor.
+    pub const CONTACT: [u8; 3] = [40, 225, 225];
+    /// Reference lines in the plots.
+    pub const REFERENCE: [u8; 3] = [170, 170, 170];
+}
+
+fn rgb([r, g, b]: [u8; 3]) -> Color {
+    Color::from_rgb(r, g, b)
+}
+
+/// Opens an `.rrd` file for writing and sends the blueprint `layout` for the
+/// runs that will be logged into it under `layout.prefixes`.
 ///
 /// Use it with [`Recorder::with_stream`] to put several runs in one file; the file
 /// is complete once the last clone of the returned stream is dropped (or after
@@ -39,34 +67,32 @@ const ARROW_RADIUS_M: f32 = 0.008;
 pub fn open_stream(
     path: &Path,
     application_id: &str,
-    prefixes: &[&str],
+    layout: &Layout,
 ) -> Result<RecordingStream, RecordError> {
-    open_stream_with(path, application_id, prefixes, true)
+    let (stream, application_id) = open_file(path, application_id, &layout.prefixes)?;
+    send_blueprint(&stream, &application_id, layout)?;
+    Ok(stream)
 }
 
-/// [`open_stream`], with the blueprint sent at once (`blueprint`) or not at all
-/// (the caller sends it, see [`Recorder::create`]).
-fn open_stream_with(
+/// Opens the file, without a blueprint.
+fn open_file(
     path: &Path,
     application_id: &str,
-    prefixes: &[&str],
-    blueprint: bool,
-) -> Result<RecordingStream, RecordError> {
+    prefixes: &[String],
+) -> Result<(RecordingStream, rerun::ApplicationId), RecordError> {
     for prefix in prefixes {
         validate_name("prefix", prefix)?;
     }
     let application_id = rerun::ApplicationId::try_new(application_id)
         .map_err(|_| RecordError::EmptyApplicationId)?;
-    let builder = RecordingStreamBuilder::new(application_id).enabled(true);
-    let builder = if blueprint {
-        builder.with_blueprint(blueprint_for(prefixes))
-    } else {
-        builder
-    };
-    builder.save(path).map_err(|source| RecordError::Create {
-        path: path.to_path_buf(),
-        source,
-    })
+    let stream = RecordingStreamBuilder::new(application_id.clone())
+        .enabled(true)
+        .save(path)
+        .map_err(|source| RecordError::Create {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    Ok((stream, application_id))
 }
 
 /// Records one run under an entity-path prefix. See the module docs of
@@ -77,7 +103,13 @@ pub struct Recorder {
     owns_stream: bool,
     /// The thread sending the blueprint ([`Recorder::create`]), joined before the
     /// file is finalised.
-    blueprint_sender: Option<std::thread::JoinHandle<Result<(), rerun::RecordingStreamError>>>,
+    blueprint_sender: Option<std::thread::JoinHandle<Result<(), RecordError>>>,
+    /// Whether legend labels start with the prefix (runs sharing a stream).
+    label_prefix: bool,
+    /// The blueprint sent ([`Recorder::create`]), sent again with the event log
+    /// when events were logged.
+    layout: Option<(rerun::ApplicationId, Layout)>,
+    events_logged: bool,
     prefix: EntityPath,
     prefix_name: String,
     params: RecorderParams,
@@ -88,31 +120,39 @@ pub struct Recorder {
     rope: RopeTrack,
     scalars: Vec<ScalarTrack>,
     scalar_index: HashMap<&'static str, usize>,
+    contacts: ContactTrack,
+    references: Vec<(EntityPath, f64)>,
+    /// Earliest and latest time logged, s.
+    time_range_s: Option<(f64, f64)>,
 }
 
 impl Recorder {
-    /// Creates `path` (an `.rrd` file) with a blueprint for this one run and
-    /// returns a recorder logging under `prefix` (e.g. `"rig"`).
+    /// Creates `path` (an `.rrd` file) with the blueprint `layout` for this one
+    /// run and returns a recorder logging under `prefix` (e.g. `"rig"`;
+    /// `layout.prefixes` is replaced by it).
     ///
     /// The blueprint is serialised on its own thread (rerun builds it through an
     /// in-memory recording of its own, ≈ 6 ms, a third of a short run's whole
     /// recording cost), so that it overlaps the simulation; [`Recorder::finish`]
-    /// waits for it before completing the file. The viewer applies a blueprint
-    /// wherever it sits in the file.
-    pub fn create(path: &Path, application_id: &str, prefix: &str) -> Result<Self, RecordError> {
-        let stream = open_stream_with(path, application_id, &[prefix], false)?;
+    /// waits for it before completing the file, and sends it again with an
+    /// event log if events were logged. The viewer applies the last blueprint
+    /// in the file.
+    pub fn create(
+        path: &Path,
+        application_id: &str,
+        prefix: &str,
+        mut layout: Layout,
+    ) -> Result<Self, RecordError> {
+        layout.prefixes = vec![prefix.to_owned()];
+        let (stream, application_id) = open_file(path, application_id, &layout.prefixes)?;
         let mut recorder = Self::with_stream(stream.clone(), prefix)?;
         recorder.owns_stream = true;
-        let blueprint = blueprint_for(&[prefix]);
+        recorder.label_prefix = false;
+        let (app, sent) = (application_id.clone(), layout.clone());
         recorder.blueprint_sender = Some(std::thread::spawn(move || {
-            blueprint.send(
-                &stream,
-                rerun::blueprint::BlueprintActivation {
-                    make_active: true,
-                    make_default: true,
-                },
-            )
+            send_blueprint(&stream, &app, &sent)
         }));
+        recorder.layout = Some((application_id, layout));
         Ok(recorder)
     }
 
@@ -125,6 +165,9 @@ impl Recorder {
         let recorder = Self {
             owns_stream: false,
             blueprint_sender: None,
+            layout: None,
+            label_prefix: true,
+            events_logged: false,
             prefix_name: prefix.to_owned(),
             params: RecorderParams::default(),
             geometry_logged: false,
@@ -134,6 +177,9 @@ impl Recorder {
             rope: RopeTrack::new(&join),
             scalars: Vec::new(),
             scalar_index: HashMap::new(),
+            contacts: ContactTrack::new(join("contacts")),
+            references: Vec::new(),
+            time_range_s: None,
             prefix: prefix_path,
             stream,
         };
@@ -145,6 +191,8 @@ impl Recorder {
     pub fn with_params(mut self, params: RecorderParams) -> Result<Self, RecordError> {
         params.validate()?;
         self.params = params;
+        // the arrows' labels state the scales
+        self.log_static_styles()?;
         Ok(self)
     }
 
@@ -158,27 +206,72 @@ impl Recorder {
         &self.prefix_name
     }
 
-    /// Logs the robot's shapes, once, before the first step. Link `i` of `links`
-    /// becomes `<prefix>/robot/<links[i].name>` and is moved by the
-    /// `(i, world_from_link)` entries of [`StepFrame::link_poses`].
+    /// Logs the robot's shapes and meshes, once, before the first step. Link
+    /// `i` of `links` becomes `<prefix>/robot/<links[i].name>` and is moved by
+    /// the `(i, world_from_link)` entries of [`StepFrame::link_poses`]; its mesh
+    /// `k` is the child `<prefix>/robot/<name>/mesh_<k>`, placed (and scaled)
+    /// on the link by a static transform.
+    ///
+    /// Meshes are checked before anything is logged: one that rerun cannot
+    /// draw ([`MESH_EXTENSIONS`]) or that cannot be read is an error naming
+    /// the link and the file.
     pub fn log_robot_geometry(&mut self, links: &[LinkVisual]) -> Result<(), RecordError> {
         if self.geometry_logged || self.steps_buffered > 0 {
             return Err(RecordError::GeometryAlreadyLogged);
         }
         let mut seen = std::collections::HashSet::new();
+        let mut assets = Vec::with_capacity(links.len());
         for link in links {
             if !seen.insert(link.name.as_str()) {
                 return Err(RecordError::DuplicateLinkName {
                     name: link.name.clone(),
                 });
             }
+            let mut link_assets = Vec::with_capacity(link.meshes.len());
+            for mesh in &link.meshes {
+                let drawable = mesh
+                    .path
+                    .extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| MESH_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()));
+                if !drawable {
+                    return Err(RecordError::MeshFormat {
+                        link: link.name.clone(),
+                        path: mesh.path.clone(),
+                    });
+                }
+                let asset = Asset3D::from_file_path(&mesh.path).map_err(|source| {
+                    RecordError::MeshRead {
+                        link: link.name.clone(),
+                        path: mesh.path.clone(),
+                        source,
+                    }
+                })?;
+                let [r, g, b, a] = mesh.color_rgba;
+                link_assets.push(
+                    asset.with_albedo_factor(rerun::Rgba32::from_unmultiplied_rgba(r, g, b, a)),
+                );
+            }
+            assets.push(link_assets);
         }
         let robot = self.prefix.join(&EntityPath::from("robot"));
-        for link in links {
+        for (link, link_assets) in links.iter().zip(assets) {
             let entity = robot.join(&EntityPath::new(vec![EntityPathPart::new(
                 link.name.as_str(),
             )]));
             log_link_shapes(&self.stream, &entity, link)?;
+            for (k, (mesh, asset)) in link.meshes.iter().zip(link_assets).enumerate() {
+                let child = entity.join(&EntityPath::from(format!("mesh_{k}").as_str()));
+                let iso = &mesh.link_from_mesh;
+                let [sx, sy, sz] = mesh.scale;
+                self.stream.log_static(
+                    child.clone(),
+                    &Transform3D::from_translation(to_f32(&iso.translation.vector))
+                        .with_quaternion(quat_f32(&iso.rotation))
+                        .with_scale([sx as f32, sy as f32, sz as f32]),
+                )?;
+                self.stream.log_static(child, &asset)?;
+            }
             self.links.push(PoseTrack::new(entity));
         }
         self.geometry_logged = true;
@@ -193,7 +286,7 @@ impl Recorder {
             self.gantry.entity.clone(),
             &Boxes3D::from_centers_and_half_sizes([[0.0, 0.0, half_z]], [[hx, hy, half_z]])
                 .with_fill_mode(FillMode::MajorWireframe)
-                .with_colors([Color::from_rgb(150, 150, 150)])
+                .with_colors([rgb(colors::GANTRY)])
                 .with_radii([0.01]),
         )?;
         Ok(())
@@ -202,9 +295,7 @@ impl Recorder {
     /// Buffers one control step at simulation time `t_s` (seconds on the
     /// `sim_time` timeline). Every `flush_every_steps` steps the buffers are sent.
     pub fn log_step(&mut self, t_s: f64, frame: &StepFrame) -> Result<(), RecordError> {
-        if !t_s.is_finite() {
-            return Err(RecordError::NonFiniteTime { t_s });
-        }
+        self.note_time(t_s)?;
         let known = self.links.len();
         if let Some(&(index, _)) = frame.link_poses.iter().find(|(index, _)| *index >= known) {
             return Err(RecordError::UnknownLink { index, known });
@@ -218,9 +309,9 @@ impl Recorder {
         }
         if let Some(rope) = &frame.rope {
             self.rope.push(t_s, rope, &self.params);
-            for (name, value) in rope_series(rope) {
-                self.push_scalar(usize::MAX, name, t_s, value)?;
-            }
+        }
+        if self.geometry_logged || !frame.contact_points_world_m.is_empty() {
+            self.contacts.push(t_s, &frame.contact_points_world_m);
         }
         for (slot, &(name, value)) in frame.scalars.iter().enumerate() {
             self.push_scalar(slot, name, t_s, value)?;
@@ -229,6 +320,62 @@ impl Recorder {
         if self.steps_buffered >= self.params.flush_every_steps {
             self.flush()?;
         }
+        Ok(())
+    }
+
+    /// Buffers time-series values at `t_s`, e.g. samples taken faster than
+    /// the control steps (`(name, value)` as in [`StepFrame::scalars`]). They
+    /// are sent with the steps' buffers.
+    pub fn log_scalars(
+        &mut self,
+        t_s: f64,
+        values: &[(&'static str, f64)],
+    ) -> Result<(), RecordError> {
+        self.note_time(t_s)?;
+        for (slot, &(name, value)) in values.iter().enumerate() {
+            self.push_scalar(slot, name, t_s, value)?;
+        }
+        Ok(())
+    }
+
+    /// A reference line in a plot: the constant `value` under the series
+    /// `name` (e.g. `"offload/required_n"`), drawn grey over the whole time
+    /// range logged (sent at [`Recorder::finish`]).
+    pub fn log_reference(&mut self, name: &'static str, value: f64) -> Result<(), RecordError> {
+        validate_name("series name", name)?;
+        let entity = self
+            .prefix
+            .join(&EntityPath::from("plots"))
+            .join(&EntityPath::from(name));
+        self.stream.log_static(
+            entity.clone(),
+            &SeriesLines::new()
+                .with_names([self.label(name)])
+                .with_colors([rgb(colors::REFERENCE)])
+                .with_widths([1.0]),
+        )?;
+        self.references.push((entity, value));
+        Ok(())
+    }
+
+    /// The legend label of series `name`: its short label, after the prefix
+    /// when runs share the stream.
+    fn label(&self, name: &str) -> String {
+        if self.label_prefix {
+            format!("{}: {}", self.prefix_name, series::label(name))
+        } else {
+            series::label(name).to_owned()
+        }
+    }
+
+    fn note_time(&mut self, t_s: f64) -> Result<(), RecordError> {
+        if !t_s.is_finite() {
+            return Err(RecordError::NonFiniteTime { t_s });
+        }
+        self.time_range_s = Some(match self.time_range_s {
+            None => (t_s, t_s),
+            Some((lo, hi)) => (lo.min(t_s), hi.max(t_s)),
+        });
         Ok(())
     }
 
@@ -243,6 +390,7 @@ impl Recorder {
         if !t_s.is_finite() {
             return Err(RecordError::NonFiniteTime { t_s });
         }
+        self.events_logged = true;
         let level = match level {
             EventLevel::Info => rerun::components::TextLogLevel::INFO,
             EventLevel::Warn => rerun::components::TextLogLevel::WARN,
@@ -266,6 +414,7 @@ impl Recorder {
         }
         self.gantry.send(&self.stream)?;
         self.rope.send(&self.stream)?;
+        self.contacts.send(&self.stream)?;
         for track in &mut self.scalars {
             track.send(&self.stream)?;
         }
@@ -273,12 +422,38 @@ impl Recorder {
         Ok(())
     }
 
+    /// Sends the reference lines over the time range logged so far.
+    fn send_references(&mut self) -> Result<(), RecordError> {
+        let Some((lo, hi)) = self.time_range_s else {
+            return Ok(());
+        };
+        for (entity, value) in self.references.drain(..) {
+            self.stream.send_columns(
+                entity,
+                [TimeColumn::new_duration_secs(SIM_TIMELINE, [lo, hi])],
+                Scalars::new([value, value]).columns_of_unit_batches()?,
+            )?;
+        }
+        Ok(())
+    }
+
     /// Sends what is buffered, waits until the file sink has written it, and, for
     /// a recorder from [`Recorder::create`], completes the file.
     pub fn finish(mut self) -> Result<(), RecordError> {
         self.flush()?;
+        self.send_references()?;
         if let Some(sender) = self.blueprint_sender.take() {
             sender.join().map_err(|_| RecordError::BlueprintThread)??;
+        }
+        if self.events_logged
+            && let Some((application_id, layout)) = &self.layout
+            && !layout.events
+        {
+            let layout = Layout {
+                events: true,
+                ..layout.clone()
+            };
+            send_blueprint(&self.stream, application_id, &layout)?;
         }
         self.stream.flush_blocking()?;
         if self.owns_stream {
@@ -316,13 +491,14 @@ impl Recorder {
             .join(&EntityPath::from(name));
         self.stream.log_static(
             entity.clone(),
-            &SeriesLines::new().with_names([format!("{}: {name}", self.prefix_name)]),
+            &SeriesLines::new().with_names([self.label(name)]),
         )?;
+        let capacity = self.params.flush_every_steps;
         self.scalars.push(ScalarTrack {
             name,
             entity,
-            times: Vec::with_capacity(self.params.flush_every_steps),
-            values: Vec::with_capacity(self.params.flush_every_steps),
+            times: Vec::with_capacity(capacity),
+            values: Vec::with_capacity(capacity),
         });
         let index = self.scalars.len() - 1;
         self.scalar_index.insert(name, index);
@@ -336,25 +512,51 @@ impl Recorder {
             self.rope.rope.clone(),
             &LineStrips3D::update_fields()
                 .with_radii([ROPE_RADIUS_M])
-                .with_colors([Color::from_rgb(240, 200, 40)]),
+                .with_colors([rgb(colors::ROPE)]),
         )?;
         self.stream.log_static(
             self.rope.springs.clone(),
             &LineStrips3D::update_fields()
                 .with_radii([SPRING_BAR_RADIUS_M])
-                .with_colors([Color::from_rgb(60, 200, 90)]),
+                .with_colors([rgb(colors::SPRINGS)])
+                .with_labels(["spring extension, 1 m per m"])
+                .with_show_labels(false),
         )?;
+        let p = &self.params;
+        for (entity, color, label) in [
+            (
+                &self.rope.tension,
+                colors::TENSION,
+                format!("tension T, {} N per m", p.tension_arrow_n_per_m),
+            ),
+            (
+                &self.rope.radial_error,
+                colors::RADIAL_ERROR,
+                format!("F_ε,r, {} N per m", p.radial_error_arrow_n_per_m),
+            ),
+            (
+                &self.rope.offload_error,
+                colors::OFFLOAD_ERROR,
+                format!(
+                    "offload error F_v − F_req, {} N per m",
+                    p.offload_error_arrow_n_per_m
+                ),
+            ),
+        ] {
+            self.stream.log_static(
+                entity.clone(),
+                &Arrows3D::update_fields()
+                    .with_radii([ARROW_RADIUS_M])
+                    .with_colors([rgb(color)])
+                    .with_labels([label])
+                    .with_show_labels(false),
+            )?;
+        }
         self.stream.log_static(
-            self.rope.tension.clone(),
-            &Arrows3D::update_fields()
-                .with_radii([ARROW_RADIUS_M])
-                .with_colors([Color::from_rgb(40, 120, 240)]),
-        )?;
-        self.stream.log_static(
-            self.rope.error.clone(),
-            &Arrows3D::update_fields()
-                .with_radii([ARROW_RADIUS_M])
-                .with_colors([Color::from_rgb(230, 50, 50)]),
+            self.contacts.entity.clone(),
+            &Points3D::update_fields()
+                .with_radii([CONTACT_RADIUS_M])
+                .with_colors([rgb(colors::CONTACT)]),
         )?;
         Ok(())
     }
@@ -366,34 +568,16 @@ impl Drop for Recorder {
     /// thread. Errors cannot be reported here; call [`Recorder::finish`] to see
     /// them.
     fn drop(&mut self) {
-        if self.steps_buffered > 0 {
+        if self.steps_buffered > 0 || self.scalars.iter().any(|s| !s.times.is_empty()) {
             let _ = self.flush();
         }
+        let _ = self.send_references();
         // the blueprint thread holds a clone of the stream: wait for it, so that
         // the file is complete once the recorder (the last clone) is gone
         if let Some(sender) = self.blueprint_sender.take() {
             let _ = sender.join();
         }
     }
-}
-
-/// The series the recorder derives from the rope state, see [`series`].
-fn rope_series(rope: &RopeFrame) -> [(&'static str, f64); 6] {
-    let guide_from_attachment = rope.guide_exit_world_m - rope.attachment_world_m;
-    let length_m = guide_from_attachment.norm();
-    let vertical_n = if length_m > 0.0 {
-        rope.tension_n * guide_from_attachment.z / length_m
-    } else {
-        0.0
-    };
-    [
-        (series::RADIAL_OFFSET_M, guide_from_attachment.xy().norm()),
-        (series::RADIAL_FORCE_N, rope.error_force_world_n.xy().norm()),
-        (series::VERTICAL_FORCE_N, -rope.error_force_world_n.z),
-        (series::TENSION_N, rope.tension_n),
-        (series::OFFLOAD_VERTICAL_N, vertical_n),
-        (series::SPRING_EXTENSION_M, rope.spring_extension_m),
-    ]
 }
 
 /// Checks an entity-path prefix or series name: 1 to 64 characters from
@@ -589,13 +773,16 @@ struct RopeTrack {
     rope: EntityPath,
     springs: EntityPath,
     tension: EntityPath,
-    error: EntityPath,
+    radial_error: EntityPath,
+    offload_error: EntityPath,
     times: Vec<f64>,
     rope_strips: Vec<[[f32; 3]; 2]>,
     spring_strips: Vec<[[f32; 3]; 2]>,
     arrow_origins: Vec<[f32; 3]>,
     tension_vectors: Vec<[f32; 3]>,
-    error_vectors: Vec<[f32; 3]>,
+    radial_error_vectors: Vec<[f32; 3]>,
+    offload_error_origins: Vec<[f32; 3]>,
+    offload_error_vectors: Vec<[f32; 3]>,
 }
 
 impl RopeTrack {
@@ -604,13 +791,16 @@ impl RopeTrack {
             rope: join("rope"),
             springs: join("springs"),
             tension: join("forces/tension"),
-            error: join("forces/error"),
+            radial_error: join("forces/radial_error"),
+            offload_error: join("forces/offload_error"),
             times: Vec::new(),
             rope_strips: Vec::new(),
             spring_strips: Vec::new(),
             arrow_origins: Vec::new(),
             tension_vectors: Vec::new(),
-            error_vectors: Vec::new(),
+            radial_error_vectors: Vec::new(),
+            offload_error_origins: Vec::new(),
+            offload_error_vectors: Vec::new(),
         }
     }
 
@@ -633,9 +823,13 @@ impl RopeTrack {
         self.tension_vectors.push(to_f32(
             &(direction * (rope.tension_n / params.tension_arrow_n_per_m)),
         ));
-        self.error_vectors.push(to_f32(
-            &(rope.error_force_world_n / params.error_arrow_n_per_m),
+        let error = rope.error_force_world_n;
+        self.radial_error_vectors.push(to_f32(
+            &(Vector3::new(error.x, error.y, 0.0) / params.radial_error_arrow_n_per_m),
         ));
+        let (origin, vector) = offload_error_arrow(&attachment, error.z, params);
+        self.offload_error_origins.push(point_f32(&origin));
+        self.offload_error_vectors.push(to_f32(&vector));
     }
 
     fn send(&mut self, stream: &RecordingStream) -> Result<(), RecordError> {
@@ -666,13 +860,84 @@ impl RopeTrack {
                 .columns_of_unit_batches()?,
         )?;
         stream.send_columns(
-            self.error.clone(),
-            [time],
+            self.radial_error.clone(),
+            [time.clone()],
             Arrows3D::update_fields()
                 .with_origins(self.arrow_origins.drain(..))
-                .with_vectors(self.error_vectors.drain(..))
+                .with_vectors(self.radial_error_vectors.drain(..))
                 .columns_of_unit_batches()?,
         )?;
+        stream.send_columns(
+            self.offload_error.clone(),
+            [time],
+            Arrows3D::update_fields()
+                .with_origins(self.offload_error_origins.drain(..))
+                .with_vectors(self.offload_error_vectors.drain(..))
+                .columns_of_unit_batches()?,
+        )?;
+        Ok(())
+    }
+}
+
+/// The vertical offload-error arrow at `attachment` for the vertical part
+/// `error_z_n` of the error force (rope force − required offload), N: its
+/// origin and vector, m. A surplus (error_z > 0, the rope lifts more than
+/// required) starts at the attachment and points up; a shortfall (the missing
+/// lift acts as a push down on the robot) points down and ends at the
+/// attachment. Either way the arrow stays above the attachment, so it never
+/// goes through the floor.
+fn offload_error_arrow(
+    attachment: &Point3<f64>,
+    error_z_n: f64,
+    params: &RecorderParams,
+) -> (Point3<f64>, Vector3<f64>) {
+    let vector = Vector3::z() * (error_z_n / params.offload_error_arrow_n_per_m);
+    if error_z_n >= 0.0 {
+        (*attachment, vector)
+    } else {
+        (attachment - vector, vector)
+    }
+}
+
+/// Buffered contact markers: a variable number of points per step.
+struct ContactTrack {
+    entity: EntityPath,
+    times: Vec<f64>,
+    counts: Vec<usize>,
+    points: Vec<[f32; 3]>,
+}
+
+impl ContactTrack {
+    fn new(entity: EntityPath) -> Self {
+        Self {
+            entity,
+            times: Vec::new(),
+            counts: Vec::new(),
+            points: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, t_s: f64, points: &[Point3<f64>]) {
+        self.times.push(t_s);
+        self.counts.push(points.len());
+        self.points.extend(points.iter().map(point_f32));
+    }
+
+    fn send(&mut self, stream: &RecordingStream) -> Result<(), RecordError> {
+        if self.times.is_empty() {
+            return Ok(());
+        }
+        stream.send_columns(
+            self.entity.clone(),
+            [TimeColumn::new_duration_secs(
+                SIM_TIMELINE,
+                self.times.drain(..),
+            )],
+            Points3D::update_fields()
+                .with_positions(self.points.drain(..))
+                .columns(self.counts.iter().copied())?,
+        )?;
+        self.counts.clear();
         Ok(())
     }
 }
@@ -716,40 +981,22 @@ mod tests {
     }
 
     #[test]
-    fn rope_series_match_the_closed_forms() {
-        // Attachment r = 0.15 m beside the guide, h = 1.9 m below it (paper's bound).
-        let (r_m, h_m, tension_n) = (0.15, 1.9, 117.2);
-        let length_m = f64::hypot(r_m, h_m);
-        let guide = Point3::new(0.0, 0.0, 2.2);
-        let attachment = Point3::new(r_m, 0.0, 2.2 - h_m);
-        let rope_force = (guide - attachment) / length_m * tension_n;
-        let rope = RopeFrame {
-            guide_exit_world_m: guide,
-            attachment_world_m: attachment,
-            tension_n,
-            error_force_world_n: rope_force - Vector3::z() * tension_n,
-            spring_extension_m: 0.4,
-        };
-        let values: HashMap<_, _> = rope_series(&rope).into_iter().collect();
-        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
-        assert!(close(values[series::RADIAL_OFFSET_M], r_m));
-        // Paper: F_r = F r / sqrt(r² + h²), F_z = F (1 − h / sqrt(r² + h²)).
-        assert!(close(
-            values[series::RADIAL_FORCE_N],
-            tension_n * r_m / length_m
-        ));
-        assert!(close(
-            values[series::VERTICAL_FORCE_N],
-            tension_n * (1.0 - h_m / length_m)
-        ));
-        assert!(close(
-            values[series::OFFLOAD_VERTICAL_N],
-            tension_n * h_m / length_m
-        ));
-        assert!(close(values[series::TENSION_N], tension_n));
-        assert!(close(values[series::SPRING_EXTENSION_M], 0.4));
-        // The paper's stated bound: F_r ≤ 9.27 N and F_z < 0.37 N at r = 0.15 m.
-        assert!(values[series::RADIAL_FORCE_N] <= 9.27);
-        assert!(values[series::VERTICAL_FORCE_N] < 0.37);
+    fn offload_error_arrows_stay_above_the_attachment() {
+        let params = RecorderParams::default();
+        let attachment = Point3::new(1.0, 0.5, 0.35);
+        for error_z_n in [-25.0, -1.0, 0.0, 3.0, 25.0] {
+            let (origin, vector) = offload_error_arrow(&attachment, error_z_n, &params);
+            let tip = origin + vector;
+            // length to scale, vertical, the attachment at one end, nothing below it
+            assert!(
+                (vector.norm() - error_z_n.abs() / params.offload_error_arrow_n_per_m).abs()
+                    < 1e-12
+            );
+            assert!(vector.x == 0.0 && vector.y == 0.0);
+            assert!(origin == attachment || tip == attachment);
+            assert!(origin.z >= attachment.z && tip.z >= attachment.z);
+            // the arrow points the way the force acts on the robot
+            assert!(vector.z * error_z_n >= 0.0);
+        }
     }
 }

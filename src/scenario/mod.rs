@@ -275,7 +275,7 @@ impl Scenario {
         self.controller.check(&mut c, self.sim.dt_s);
         self.command.check(&mut c);
         self.sim.check(&mut c, self.environment.has_rig());
-        self.output.check(&mut c);
+        self.output.check(&mut c, self.sim.dt_s);
         self.calibration.check(&mut c);
         // What needs the robot model (links that exist, a URDF that loads):
         // checked here too, so that `check` refuses what `run` would.

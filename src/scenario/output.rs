@@ -18,9 +18,43 @@ pub struct OutputParams {
     pub record: bool,
     /// Write `timeseries.csv`. Default true.
     pub timeseries: bool,
-    /// Write one CSV row every this many control steps. Default 1 (every
-    /// control step); allowed range [1, 10000].
-    pub csv_every_n_control_steps: u64,
+    /// Rate of the rows of `timeseries.csv` and of the recording's plots, Hz.
+    /// Range (0, 1 / `sim.dt_s`], and 1 / (rate · `sim.dt_s`) a whole
+    /// number (a sample every that many physics steps). Default: the physics
+    /// rate divided by the largest whole number that keeps it at or above
+    /// [`MIN_DEFAULT_SAMPLE_RATE_HZ`] (250 Hz at the default 2 ms step), so
+    /// that the rope tension's content is resolved (docs/recording.md, "Sample
+    /// rate").
+    pub sample_rate_hz: Option<f64>,
+}
+
+/// The default sample rate is the lowest rate that divides the physics rate
+/// and is at least this, Hz: four samples per period of the fastest content of
+/// the rope tension that docs/recording.md reports (50 Hz), so 200 Hz.
+pub const MIN_DEFAULT_SAMPLE_RATE_HZ: f64 = 200.0;
+
+/// Physics steps per sample for `sample_rate_hz` (None: the default) at the
+/// physics step `dt_s`; None when the rate is out of range or not a whole
+/// number of steps.
+pub fn steps_per_sample(sample_rate_hz: Option<f64>, dt_s: f64) -> Option<u64> {
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return None;
+    }
+    match sample_rate_hz {
+        None => Some(
+            ((1.0 / (MIN_DEFAULT_SAMPLE_RATE_HZ * dt_s)) + 1e-9)
+                .floor()
+                .max(1.0) as u64,
+        ),
+        Some(rate_hz) => {
+            if !(rate_hz.is_finite() && rate_hz > 0.0) {
+                return None;
+            }
+            let steps = 1.0 / (rate_hz * dt_s);
+            let whole = steps.round();
+            (whole >= 1.0 && (steps - whole).abs() <= 1e-6 * whole).then_some(whole as u64)
+        }
+    }
 }
 
 impl Default for OutputParams {
@@ -29,7 +63,7 @@ impl Default for OutputParams {
             dir: PathBuf::new(),
             record: true,
             timeseries: true,
-            csv_every_n_control_steps: 1,
+            sample_rate_hz: None,
         }
     }
 }
@@ -42,13 +76,29 @@ impl OutputParams {
         }
     }
 
-    pub(crate) fn check(&self, c: &mut Checker) {
-        c.closed_int(
-            "output.csv_every_n_control_steps",
-            self.csv_every_n_control_steps,
-            1,
-            10_000,
-            "",
-        );
+    pub(crate) fn check(&self, c: &mut Checker, dt_s: f64) {
+        let Some(rate_hz) = self.sample_rate_hz else {
+            return;
+        };
+        let physics_rate_hz = 1.0 / dt_s;
+        c.open_closed("output.sample_rate_hz", rate_hz, 0.0, physics_rate_hz, "Hz");
+        // Only meaningful once both the rate and the step are in range; an
+        // out-of-range step is reported by `[sim]` alone.
+        let dt_valid = robot::WorldParams::DT_S.contains(dt_s);
+        if rate_hz > 0.0
+            && rate_hz <= physics_rate_hz * (1.0 + 1e-9)
+            && dt_valid
+            && steps_per_sample(Some(rate_hz), dt_s).is_none()
+        {
+            c.push(
+                "output.sample_rate_hz",
+                format!(
+                    "value {rate_hz} Hz is not a whole number of physics steps of sim.dt_s = \
+                     {dt_s} s (1 / (rate · dt) = {}); choose the physics rate {physics_rate_hz} Hz \
+                     divided by a whole number",
+                    1.0 / (rate_hz * dt_s)
+                ),
+            );
+        }
     }
 }

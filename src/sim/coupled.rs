@@ -39,6 +39,7 @@ use std::fmt;
 
 use super::SimError;
 use super::build::{BuiltSim, RigLink};
+use super::sampling::Sampler;
 use super::switches::LinkLift;
 use crate::scenario::BaseCommand;
 
@@ -183,12 +184,22 @@ pub struct RigSample {
     pub output: RigOutput,
     /// Attachment point the rig was advanced to, world frame, m.
     pub attachment_world_m: Vector3<f64>,
+    /// The offload error: required offload − vertical force, N (positive:
+    /// the rope lifts less than required). Holds the tilt, the springs' force
+    /// error, friction and the rope's dynamics.
+    pub offload_error_n: f64,
 }
 
 impl RigSample {
     /// Vertical force of the rope on the robot (the offload), N.
     pub fn offload_n(&self) -> f64 {
         self.output.force_on_robot_world_n.z
+    }
+
+    /// The paper's geometric vertical error F_ε,z = tension − vertical force,
+    /// N: the lift lost to the rope's tilt alone (`RigOutput::vertical_error_n`).
+    pub fn geometric_vertical_error_n(&self) -> f64 {
+        self.output.vertical_error_n
     }
 }
 
@@ -266,8 +277,10 @@ pub struct PhysicsStats {
     pub max_radial_offset_m: f64,
     /// Largest F_r, N.
     pub max_radial_error_n: f64,
-    /// Largest F_z, N.
-    pub max_vertical_error_n: f64,
+    /// Largest |F_ε,z| (the paper's geometric vertical error), N.
+    pub max_geometric_vertical_error_n: f64,
+    /// Largest |offload error| (required offload − vertical force), N.
+    pub max_abs_offload_error_n: f64,
     /// Wall-clock time spent in `Rig::step`, s (timing only).
     pub rig_wall_s: f64,
 }
@@ -284,7 +297,8 @@ impl Default for PhysicsStats {
             rig_samples: 0,
             max_radial_offset_m: 0.0,
             max_radial_error_n: 0.0,
-            max_vertical_error_n: 0.0,
+            max_geometric_vertical_error_n: 0.0,
+            max_abs_offload_error_n: 0.0,
             rig_wall_s: 0.0,
         }
     }
@@ -311,12 +325,23 @@ pub struct RigCoupling {
     slack_s: f64,
     last_rig: Option<RigSample>,
     stats: PhysicsStats,
+    required_offload_n: f64,
+    /// Vertical ground load of the last physics step, N (0 before the first).
+    last_ground_load_n: f64,
+    sampler: Sampler,
 }
 
 impl RigCoupling {
     /// The coupling of `rig` (none in mode `ideal`) and the ideal `link_lifts`
-    /// under the blow-up `limits`.
-    pub fn new(rig: Option<RigLink>, link_lifts: Vec<LinkLift>, limits: BlowUpLimits) -> Self {
+    /// under the blow-up `limits`; `required_offload_n` is what the rope
+    /// should lift (for the offload error); `sampler` keeps the samples.
+    pub fn new(
+        rig: Option<RigLink>,
+        link_lifts: Vec<LinkLift>,
+        limits: BlowUpLimits,
+        required_offload_n: f64,
+        sampler: Sampler,
+    ) -> Self {
         RigCoupling {
             rig,
             link_lifts,
@@ -324,6 +349,9 @@ impl RigCoupling {
             slack_s: 0.0,
             last_rig: None,
             stats: PhysicsStats::default(),
+            required_offload_n,
+            last_ground_load_n: 0.0,
+            sampler,
         }
     }
 
@@ -430,10 +458,15 @@ impl RigCoupling {
         stats.offload_max_n = stats.offload_max_n.max(f.z);
         stats.max_radial_offset_m = stats.max_radial_offset_m.max(out.radial_offset_m);
         stats.max_radial_error_n = stats.max_radial_error_n.max(out.radial_error_n);
-        stats.max_vertical_error_n = stats.max_vertical_error_n.max(out.vertical_error_n.abs());
+        stats.max_geometric_vertical_error_n = stats
+            .max_geometric_vertical_error_n
+            .max(out.vertical_error_n.abs());
+        let offload_error_n = self.required_offload_n - f.z;
+        stats.max_abs_offload_error_n = stats.max_abs_offload_error_n.max(offload_error_n.abs());
         self.last_rig = Some(RigSample {
             output: out,
             attachment_world_m: p,
+            offload_error_n,
         });
         Ok(())
     }
@@ -454,12 +487,17 @@ impl StepHook<SimError> for RigCoupling {
             let c = (poses[lift.link] * Point3::from(lift.com_in_link_m)).coords;
             world.apply_external_force(lift.link, c, Vector3::new(0.0, 0.0, lift.force_n))?;
         }
+        // the state at t: the robot after the last step, the rig advanced to t
+        self.sampler
+            .observe(world, t_s, self.last_rig.as_ref(), self.last_ground_load_n);
         Ok(())
     }
 
     /// Sample the ground load of the step just taken.
     fn after_step(&mut self, world: &RobotWorld) -> Result<(), SimError> {
-        self.stats.ground_load_sum_n += ground_load_n(world);
+        let load_n = ground_load_n(world);
+        self.last_ground_load_n = load_n;
+        self.stats.ground_load_sum_n += load_n;
         self.stats.ground_samples += 1;
         Ok(())
     }
@@ -484,9 +522,19 @@ impl CoupledSim {
                 message: format!("{} s is not a time >= 0", limits.max_slack_s),
             });
         }
+        let sampler = Sampler::new(
+            built.closed_loop.decimation() as u64,
+            built.closed_loop.params().power,
+        );
         Ok(CoupledSim {
             closed_loop: built.closed_loop,
-            coupling: RigCoupling::new(built.rig, built.link_lifts, limits),
+            coupling: RigCoupling::new(
+                built.rig,
+                built.link_lifts,
+                limits,
+                built.required_offload_n,
+                sampler,
+            ),
             rigged_mass_kg: built.rigged_mass_kg,
             world_gravity_mps2: built.world_gravity_mps2,
             target_gravity_mps2: built.target_gravity_mps2,
@@ -554,6 +602,17 @@ impl CoupledSim {
         self.coupling.stats()
     }
 
+    /// Keep one sample every `every_steps` physics steps (default: one per
+    /// control step), see [`Sampler`]; call before the first step.
+    pub fn set_sample_every(&mut self, every_steps: u64) {
+        self.coupling.sampler = Sampler::new(every_steps, self.closed_loop.params().power);
+    }
+
+    /// The samples taken since the last call, oldest first.
+    pub fn drain_samples(&mut self) -> std::vec::Drain<'_, StepRecord> {
+        self.coupling.sampler.drain()
+    }
+
     /// The rig's state after the last physics step.
     pub fn last_rig(&self) -> Option<&RigSample> {
         self.coupling.last_rig()
@@ -587,6 +646,9 @@ impl CoupledSim {
             base_height_m: Some(command.base_height_m),
             pitch_rad: Some(command.pitch_rad),
         });
+        self.coupling
+            .sampler
+            .set_command([command.vx_mps, command.vy_mps, command.yaw_rate_radps]);
         let stats = self.coupling.stats();
         let ground_before = (stats.ground_load_sum_n, stats.ground_samples);
         let record = self.closed_loop.step_control(&mut self.coupling)?;
@@ -600,6 +662,8 @@ impl CoupledSim {
         let pose = record.world_from_base;
         let q = pose.rotation;
         let (roll, pitch, yaw) = q.euler_angles();
+        let fallen = matches!(record.state, LoopState::Fallen { .. });
+        self.coupling.sampler.set_fallen(fallen);
         Ok(StepRecord {
             t_s: record.t_s,
             base_position_m: pose.translation.vector.into(),
@@ -631,7 +695,7 @@ impl CoupledSim {
                 .map(|c| c.force_world_n)
                 .collect(),
             ground_load_n,
-            fallen: matches!(record.state, LoopState::Fallen { .. }),
+            fallen,
         })
     }
 }

@@ -13,9 +13,11 @@
 //!   |z_base − h_cmd|, |pitch − pitch_cmd| and |yaw rate − yaw rate_cmd|;
 //!   only for the `pose` controller or a schedule that commands a height
 //!   or pitch (absent from `summary.json` otherwise);
-//! - rig figures (`max_radial_offset_m`, `max_radial_error_n` = F_r,
-//!   `max_vertical_error_n` = |F_z|, offload = vertical rope force on the
-//!   robot): over every physics step; 0 without rig;
+//! - rig figures (`max_radial_offset_m`, `max_radial_error_n` = F_ε,r,
+//!   `max_geometric_vertical_error_n` = the paper's |F_ε,z| = |tension −
+//!   vertical force|, `max_abs_offload_error_n` = |required offload − vertical
+//!   force|, offload = vertical rope force on the robot): over every physics
+//!   step; 0 without rig;
 //! - `effective_gravity_mps2` = mean over the physics steps of the vertical
 //!   load of the floor on the feet, divided by the rigged mass;
 //! - settled figures (`settled_*`, the walk criterion of docs/controllers.md):
@@ -104,8 +106,12 @@ pub struct Summary {
     pub max_radial_offset_m: f64,
     /// Largest horizontal rope force on the robot F_r, N.
     pub max_radial_error_n: f64,
-    /// Largest |F_z|, N.
-    pub max_vertical_error_n: f64,
+    /// Largest |F_ε,z|, the paper's geometric vertical error (tension −
+    /// vertical force: the lift lost to the rope's tilt), N.
+    pub max_geometric_vertical_error_n: f64,
+    /// Largest |offload error| (required offload − vertical force: the tilt,
+    /// the springs' force error, friction and the rope's dynamics), N.
+    pub max_abs_offload_error_n: f64,
     /// Mean vertical rope force on the robot, N.
     pub mean_offload_n: f64,
     /// Smallest vertical rope force, N.
@@ -376,7 +382,8 @@ impl SummaryAccumulator {
             yaw_rate_error_mean_radps: self.yaw_rate_error_sum_radps / n,
             max_radial_offset_m: stats.max_radial_offset_m,
             max_radial_error_n: stats.max_radial_error_n,
-            max_vertical_error_n: stats.max_vertical_error_n,
+            max_geometric_vertical_error_n: stats.max_geometric_vertical_error_n,
+            max_abs_offload_error_n: stats.max_abs_offload_error_n,
             mean_offload_n: mean_offload,
             min_offload_n: min_offload,
             max_offload_n: max_offload,

@@ -24,6 +24,7 @@ pub mod coupled;
 pub mod metrics;
 pub mod output;
 mod recording;
+pub mod sampling;
 pub mod switches;
 
 use std::path::{Path, PathBuf};
@@ -218,6 +219,9 @@ pub struct RunResult {
     pub series: Vec<StepRecord>,
     /// What building the run did: URDF repairs, the feet found, warnings.
     pub notes: Vec<String>,
+    /// One record per sample at `output.sample_rate_hz`, the rows of
+    /// `timeseries.csv` (see [`sampling`]; empty when `keep_series` is off).
+    pub samples: Vec<StepRecord>,
 }
 
 /// Run `scenario` as `opts` says: build it, step it for its duration, write
@@ -247,7 +251,17 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
     let foot_names = sim.foot_names();
     let feet = feet_of(&model, &foot_names)?;
 
-    let csv_every = scenario.output.csv_every_n_control_steps.max(1);
+    let every_steps =
+        crate::scenario::output::steps_per_sample(scenario.output.sample_rate_hz, sim.dt_s())
+            .ok_or_else(|| SimError::Build {
+                field: "output.sample_rate_hz".into(),
+                message: format!(
+                    "{:?} Hz is not the physics rate {} Hz divided by a whole number",
+                    scenario.output.sample_rate_hz,
+                    1.0 / sim.dt_s()
+                ),
+            })?;
+    sim.set_sample_every(every_steps);
     let mut csv = match &opts.out_dir {
         Some(dir) if scenario.output.timeseries => {
             std::fs::create_dir_all(dir).map_err(|source| SimError::Io {
@@ -269,25 +283,37 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
         }
         None => None,
     };
-    let mut recorder = recording::SimRecorder::open(&opts.record, &scenario.name, &sim)?;
+    let mut recorder = recording::SimRecorder::open(&opts.record, &sim, duration_s)?;
 
     let control_dt_s = sim.control_period_s();
     let control_steps = ((duration_s / control_dt_s) - 1e-9).ceil().max(1.0) as u64;
     let mut accumulator = metrics::SummaryAccumulator::new(scenario, &sim);
     let mut series = Vec::new();
+    let mut samples = Vec::new();
     let start = Instant::now();
     let mut failure = None;
-    for k in 0..control_steps {
+    for _ in 0..control_steps {
         let t_s = sim.time_s();
         let command = scenario.command.at(t_s);
-        match sim.step_control(&command) {
+        let stepped = sim.step_control(&command);
+        // the samples of this control period, also those before a blow-up
+        for sample in sim.drain_samples() {
+            if let Some(csv) = csv.as_mut() {
+                csv.write(&sample)?;
+            }
+            if let Some(recorder) = recorder.as_mut() {
+                recorder.log_sample(&sample)?;
+            }
+            if opts.keep_series {
+                samples.push(sample);
+            }
+        }
+        if let Some(csv) = csv.as_mut() {
+            csv.flush()?;
+        }
+        match stepped {
             Ok(record) => {
                 accumulator.push(&record, &command);
-                if let Some(csv) = csv.as_mut()
-                    && k % csv_every == 0
-                {
-                    csv.write(&record)?;
-                }
                 if let Some(recorder) = recorder.as_mut() {
                     recorder.log_step(&sim, &record)?;
                 }
@@ -336,6 +362,7 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
         feet,
         series,
         notes,
+        samples,
     };
     match failure {
         None => Ok(result),

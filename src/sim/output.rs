@@ -1,5 +1,6 @@
-//! The files a run writes: `timeseries.csv` (one row per control step,
-//! flushed row by row so that a run that stops keeps every row so far) and
+//! The files a run writes: `timeseries.csv` (one row per sample at
+//! `output.sample_rate_hz`, see [`super::sampling`]; flushed after every
+//! control step, so that a run that stops keeps every row so far) and
 //! `summary.json`.
 //!
 //! Columns of `timeseries.csv`, in order:
@@ -17,13 +18,15 @@
 //!   when the robot's motors are not configured);
 //! - rope: `rope_tension_n`, `spring_tension_n`, `spring_extension_m`,
 //!   `spring_velocity_mps`, `rope_angle_rad`, `radial_offset_m` (r),
-//!   `radial_error_n` (F_r), `vertical_error_n` (F_z), `offload_n`;
+//!   `radial_error_n` (F_ε,r), `geometric_vertical_error_n` (the paper's
+//!   F_ε,z = tension − vertical force), `offload_n` (vertical force F_v),
+//!   `offload_error_n` (required offload − F_v);
 //! - gantry: `gantry_x_m`, `gantry_y_m`, `gantry_vx_mps`, `gantry_vy_mps`;
 //! - the rope's tie point on the robot (the attachment, world):
 //!   `tie_x_m`, `tie_y_m`, `tie_z_m`;
 //! - per foot, by link name: `contact_<foot>` (0 or 1); then per foot the
-//!   force of the floor on it after the control period's last physics step,
-//!   world frame, normal and friction: `foot_<foot>_fx_n`, `foot_<foot>_fy_n`,
+//!   force of the floor on it after the physics step that ended at the row's
+//!   `t_s` (zero in the first row), world frame, normal and friction: `foot_<foot>_fx_n`, `foot_<foot>_fy_n`,
 //!   `foot_<foot>_fz_n`; then `ground_load_n`, `fallen` (0 or 1).
 //!
 //! Rope, gantry and tie-point cells are empty in mode `ideal`.
@@ -37,7 +40,7 @@ use super::coupled::StepRecord;
 use super::metrics::Summary;
 
 /// Names of the rope columns, in order.
-pub const ROPE_COLUMNS: [&str; 9] = [
+pub const ROPE_COLUMNS: [&str; 10] = [
     "rope_tension_n",
     "spring_tension_n",
     "spring_extension_m",
@@ -45,8 +48,9 @@ pub const ROPE_COLUMNS: [&str; 9] = [
     "rope_angle_rad",
     "radial_offset_m",
     "radial_error_n",
-    "vertical_error_n",
+    "geometric_vertical_error_n",
     "offload_n",
+    "offload_error_n",
 ];
 
 /// Names of the gantry columns, in order.
@@ -133,7 +137,7 @@ impl TimeseriesWriter {
         })
     }
 
-    /// Append one control step and flush it to the file.
+    /// Append one sample (the caller flushes, once per control step).
     pub fn write(&mut self, r: &StepRecord) -> Result<(), SimError> {
         let row = &mut self.row;
         row.clear();
@@ -166,8 +170,9 @@ impl TimeseriesWriter {
                     o.rope_angle_rad,
                     o.radial_offset_m,
                     o.radial_error_n,
-                    o.vertical_error_n,
+                    s.geometric_vertical_error_n(),
                     s.offload_n(),
+                    s.offload_error_n,
                     o.gantry_position_m.x,
                     o.gantry_position_m.y,
                     o.gantry_velocity_mps.x,
@@ -195,8 +200,7 @@ impl TimeseriesWriter {
         row.push(if r.fallen { "1" } else { "0" }.to_owned());
         self.writer
             .write_record(&*row)
-            .map_err(|e| csv_error(&self.path, e))?;
-        self.flush()
+            .map_err(|e| csv_error(&self.path, e))
     }
 
     /// Flush what is written to the file.

@@ -648,6 +648,7 @@ mod tests {
                 link_from_shape: Isometry3::identity(),
                 geometry: Geometry::Box { size_m: size },
             }],
+            visuals: vec![],
             removable: false,
         };
         let model = RobotModel::new("box", vec![link], vec![], vec![], vec![]).unwrap();
