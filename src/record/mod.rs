@@ -39,7 +39,7 @@ pub use frame::{
     ShapeVisual, StepFrame,
 };
 pub use params::RecorderParams;
-pub use recorder::{Recorder, colors, open_stream};
+pub use recorder::{CAMERA_TARGET, CAMERA_TARGET_HEIGHT_SHARE, Recorder, colors, open_stream};
 
 /// The timeline of simulated time, a duration in seconds.
 pub const SIM_TIMELINE: &str = "sim_time";

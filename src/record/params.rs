@@ -29,6 +29,12 @@ pub struct RecorderParams {
     /// surplus starts there. Range: finite, > 0.
     pub offload_error_arrow_n_per_m: f64,
 
+    /// Where the offload-error arrow stands, relative to the attachment, world
+    /// frame, m. Default `[0.15, 0.0, 0.0]` (15 cm ahead of the attachment, so
+    /// that the vertical arrow does not hide the rope and the tension arrow).
+    /// Range: finite.
+    pub offload_error_arrow_offset_m: [f64; 3],
+
     /// Where the top of the spring-extension bar is drawn, relative to the guide
     /// exit, in the world frame, m. Default `[0.0, 0.25, 0.0]` (a quarter metre to
     /// the left of the guide, so the bar does not hide the rope). Range: finite.
@@ -50,6 +56,7 @@ impl Default for RecorderParams {
             tension_arrow_n_per_m: 200.0,
             radial_error_arrow_n_per_m: 20.0,
             offload_error_arrow_n_per_m: 50.0,
+            offload_error_arrow_offset_m: [0.15, 0.0, 0.0],
             spring_bar_offset_m: [0.0, 0.25, 0.0],
             flush_every_steps: 1000,
         }
@@ -68,6 +75,17 @@ impl RecorderParams {
             "offload_error_arrow_n_per_m",
             self.offload_error_arrow_n_per_m,
         )?;
+        if !self
+            .offload_error_arrow_offset_m
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Err(RecordError::InvalidParam {
+                name: "offload_error_arrow_offset_m",
+                value: format!("{:?}", self.offload_error_arrow_offset_m),
+                allowed: "three finite numbers",
+            });
+        }
         if !self.spring_bar_offset_m.iter().all(|v| v.is_finite()) {
             return Err(RecordError::InvalidParam {
                 name: "spring_bar_offset_m",

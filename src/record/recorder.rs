@@ -30,6 +30,12 @@ const ROPE_RADIUS_M: f32 = 0.004;
 const SPRING_BAR_RADIUS_M: f32 = 0.02;
 /// Shaft radius of the force arrows, m.
 const ARROW_RADIUS_M: f32 = 0.008;
+/// The entity (below the prefix) that moves with the gantry at
+/// [`CAMERA_TARGET_HEIGHT_SHARE`] of its height, for the camera to follow.
+pub const CAMERA_TARGET: &str = "gantry/camera_target";
+/// Height of [`CAMERA_TARGET`] as a share of the gantry's height.
+pub const CAMERA_TARGET_HEIGHT_SHARE: f64 = 0.45;
+
 /// Radius of the markers where the feet touch the floor, m.
 const CONTACT_RADIUS_M: f32 = 0.03;
 
@@ -279,9 +285,22 @@ impl Recorder {
     }
 
     /// Logs the gantry outline (static); its position comes with each step.
+    /// Also logs [`CAMERA_TARGET`] below the gantry: a point without geometry
+    /// at [`CAMERA_TARGET_HEIGHT_SHARE`] of its height, which moves with it,
+    /// for a camera to follow.
     pub fn log_gantry_geometry(&self, gantry: &GantryVisual) -> Result<(), RecordError> {
         let [hx, hy] = gantry.half_footprint_m;
         let half_z = 0.5 * gantry.height_m;
+        self.stream.log_static(
+            self.gantry.entity.join(&EntityPath::from(
+                CAMERA_TARGET.trim_start_matches("gantry/"),
+            )),
+            &Transform3D::from_translation([
+                0.0,
+                0.0,
+                (CAMERA_TARGET_HEIGHT_SHARE * gantry.height_m) as f32,
+            ]),
+        )?;
         self.stream.log_static(
             self.gantry.entity.clone(),
             &Boxes3D::from_centers_and_half_sizes([[0.0, 0.0, half_z]], [[hx, hy, half_z]])
@@ -827,7 +846,8 @@ impl RopeTrack {
         self.radial_error_vectors.push(to_f32(
             &(Vector3::new(error.x, error.y, 0.0) / params.radial_error_arrow_n_per_m),
         ));
-        let (origin, vector) = offload_error_arrow(&attachment, error.z, params);
+        let base = attachment + Vector3::from(params.offload_error_arrow_offset_m);
+        let (origin, vector) = offload_error_arrow(&base, error.z, params);
         self.offload_error_origins.push(point_f32(&origin));
         self.offload_error_vectors.push(to_f32(&vector));
     }

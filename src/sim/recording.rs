@@ -18,8 +18,8 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use super::coupled::{CoupledSim, StepRecord};
 use super::{RecordTarget, SimError};
 use crate::record::{
-    Camera, EventLevel, GantryVisual, Layout, LinkShape, LinkVisual, MESH_EXTENSIONS, MeshVisual,
-    Recorder, RopeFrame, ShapeVisual, StepFrame, series,
+    CAMERA_TARGET, CAMERA_TARGET_HEIGHT_SHARE, Camera, EventLevel, GantryVisual, Layout, LinkShape,
+    LinkVisual, MESH_EXTENSIONS, MeshVisual, Recorder, RopeFrame, ShapeVisual, StepFrame, series,
 };
 use robot::model::{Geometry, Link, RobotModel, VisualGeometry};
 
@@ -235,13 +235,14 @@ fn layout(sim: &CoupledSim) -> Layout {
             ]);
             let guide = rig.rig.guide_exit_world_m();
             let height_m = guide.z + 0.1;
-            // Look at the middle of the rig's height from the front left, far
+            // Look at the gantry's camera target from the front left, far
             // enough that the whole height fits rerun's default field of view.
-            let look_at = [guide.x, guide.y, 0.45 * height_m];
+            let gantry = rig.rig.gantry_state().position_m;
+            let look_at = [gantry.x, gantry.y, CAMERA_TARGET_HEIGHT_SHARE * height_m];
             Camera {
                 eye_world_m: offset(look_at, [1.6, -2.6, 0.55], 1.45 * height_m),
                 look_at_world_m: look_at,
-                follow: Some("gantry".to_owned()),
+                follow: Some(CAMERA_TARGET.to_owned()),
             }
         }
         None => {
