@@ -12,6 +12,7 @@
 //! | inertia not symmetric positive definite (or violating the triangle inequality) | eigenvalues raised to at least [`INERTIA_FLOOR_FRACTION`] of the largest (and [`MIN_LINK_INERTIA_KGM2`]) and to satisfy the triangle inequality, eigenvectors kept |
 //! | mesh collision (found or not) | box with the link's equivalent inertia at the CoM, in the principal axes; a sphere of [`MIN_LINK_RADIUS_M`] if the inertia is degenerate |
 //! | `floating` / `planar` joints, cycles, unknown links | error |
+//! | `<visual>` with missing or unknown geometry | skipped with a warning; the others become [`Visual`]s (drawing only; meshes resolved like collision meshes, `path: None` when not found) |
 
 use crate::model::{
     CollisionShape, Frame, Geometry, Joint, JointKind, JointLimits, Link, ModelError, RobotModel,

@@ -603,7 +603,7 @@ impl CoupledSim {
     }
 
     /// Keep one sample every `every_steps` physics steps (default: one per
-    /// control step), see [`Sampler`]; call before the first step.
+    /// control step; 0: none), see [`Sampler`]; call before the first step.
     pub fn set_sample_every(&mut self, every_steps: u64) {
         self.coupling.sampler = Sampler::new(every_steps, self.closed_loop.params().power);
     }

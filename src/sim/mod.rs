@@ -261,7 +261,11 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
                     1.0 / sim.dt_s()
                 ),
             })?;
-    sim.set_sample_every(every_steps);
+    // nobody reads the samples of a run without outputs (a benchmark's plain run)
+    let sampled = opts.keep_series
+        || opts.out_dir.is_some() && scenario.output.timeseries
+        || !matches!(opts.record, RecordTarget::None);
+    sim.set_sample_every(if sampled { every_steps } else { 0 });
     let mut csv = match &opts.out_dir {
         Some(dir) if scenario.output.timeseries => {
             std::fs::create_dir_all(dir).map_err(|source| SimError::Io {

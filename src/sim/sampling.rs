@@ -33,11 +33,11 @@ pub struct Sampler {
 }
 
 impl Sampler {
-    /// A sampler keeping one state every `every_steps` physics steps (≥ 1),
-    /// with the power model of the run.
+    /// A sampler keeping one state every `every_steps` physics steps, with
+    /// the power model of the run; 0 keeps none.
     pub fn new(every_steps: u64, power: PowerParams) -> Sampler {
         Sampler {
-            every_steps: every_steps.max(1),
+            every_steps,
             calls: 0,
             power,
             command: [0.0; 3],
@@ -46,7 +46,7 @@ impl Sampler {
         }
     }
 
-    /// Physics steps per sample.
+    /// Physics steps per sample (0: none kept).
     pub fn every_steps(&self) -> u64 {
         self.every_steps
     }
@@ -70,7 +70,7 @@ impl Sampler {
         rig: Option<&RigSample>,
         ground_load_n: f64,
     ) {
-        let due = self.calls.is_multiple_of(self.every_steps);
+        let due = self.every_steps > 0 && self.calls.is_multiple_of(self.every_steps);
         self.calls += 1;
         if !due {
             return;
