@@ -28,7 +28,7 @@ pub enum Command {
     Run(crate::commands::run::RunArgs),
     /// Time the coupled simulation (default: the rig walk) with and without recording.
     Bench(crate::commands::bench::BenchArgs),
-    /// Print the off-vertical error forces F_z and F_r for a rope force, height and offset.
+    /// Print the off-vertical error forces (the geometric vertical error F_ε,z and the radial error F_ε,r) for a rope force, height and offset.
     Errors(crate::commands::errors::ErrorsArgs),
     /// Validate a scenario and print it fully resolved, as TOML.
     Check(crate::commands::check::CheckArgs),

@@ -241,7 +241,7 @@ pub fn interpretation(result: &GapResult) -> Vec<String> {
     let fr = rig.get(Figure::MaxRadialErrorN);
     if fr.is_finite() {
         lines.push(format!(
-            "The rope pushes the robot sideways with up to {} N (F_r) at up to {} m radial \
+            "The rope pushes the robot sideways with up to {} N (F_ε,r) at up to {} m radial \
              offset; the offload ranges over {} N around a required {} N.",
             fmt_num(fr),
             fmt_num(rig.get(Figure::MaxRadialOffsetM)),
