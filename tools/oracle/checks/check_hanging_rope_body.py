@@ -26,6 +26,11 @@ Z0_M = 1.0
 DURATION_S = 10.0
 
 
+# Both simulators' series are sampled at the twin's default output rate
+# (250 Hz, `output.sample_rate_hz`), at the same instants.
+SAMPLE_S = 0.004
+
+
 def twin_scenario(ctx, elastic: bool) -> str:
     urdf = ctx.root / "tests" / "fixtures" / "hanging_box.urdf"
     return f"""
@@ -59,6 +64,8 @@ legs_feel_earth_gravity = true
 kind = "hold"
 [sim]
 dt_s = 0.002
+[output]
+sample_rate_hz = {1.0 / SAMPLE_S}
 """
 
 
@@ -114,7 +121,7 @@ def half_swing_peaks(t, f, window_s):
 
 def run(ctx):
     results = []
-    t_ref, x_ref, fr_ref = mujoco_run(0.02)
+    t_ref, x_ref, fr_ref = mujoco_run(SAMPLE_S)
     rho0 = math.hypot(OFFSET_M, HEIGHT_M)
     window_s = math.pi * math.sqrt(rho0 / G)
     ref_period = period_s(t_ref, x_ref)
@@ -135,7 +142,7 @@ def run(ctx):
         results.append(Result(
             "hanging rope body", f"{rope}: peak F_r, worst of {len(peaks)} half swings "
             f"(#{worst}), N", peaks[worst], ref_peaks[worst], 0.02,
-            "2 % (issue 14): the twin samples F_r every 20 ms at a step's start, "
-            "a sampling error up to 0.3 % at the peak",
+            "2 % (issue 14): both sample F_r every 4 ms at a step's start, at the same "
+            "instants; the peak between samples differs by up to 0.1 %",
         ))
     return results
