@@ -151,3 +151,56 @@ fn gravity_torques_refuse_an_unknown_joint_and_a_bad_gravity() {
         "a header and 12 joints: {text}"
     );
 }
+
+/// `robot magnecko --export-urdf FILE` writes a URDF that `robot FILE --json`
+/// reads back with no repair: the same total mass, links and joints; a path in
+/// a missing directory is exit code 2 naming the path.
+#[test]
+fn export_urdf_reads_back_as_the_same_robot() {
+    let dir = std::env::temp_dir().join(format!("ot-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("magnecko.urdf");
+    let out = robot(&["magnecko", "--export-urdf", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{out:?}");
+    let original: serde_json::Value =
+        serde_json::from_slice(&robot(&["magnecko", "--json"]).stdout).unwrap();
+    let back: serde_json::Value =
+        serde_json::from_slice(&robot(&[file.to_str().unwrap(), "--json"]).stdout).unwrap();
+    assert_eq!(back["warnings"].as_array().map(Vec::len), Some(0), "{back}");
+    let (a, b) = (
+        original["total_mass_kg"].as_f64().unwrap(),
+        back["total_mass_kg"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+    // links by name and mass (a URDF has no `removable` flag)
+    let links = |v: &serde_json::Value| -> Vec<(String, f64)> {
+        v["links"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| (l["name"].to_string(), l["mass_kg"].as_f64().unwrap()))
+            .collect()
+    };
+    assert_eq!(links(&original), links(&back));
+    // joints: names, types, parents, children; limits of the moving ones (a
+    // fixed joint's limits mean nothing and are not written)
+    let joints = |v: &serde_json::Value| -> Vec<serde_json::Value> {
+        v["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| {
+                let mut j = j.clone();
+                if j["type"] == "fixed" {
+                    j["limits"] = serde_json::Value::Null;
+                }
+                j
+            })
+            .collect()
+    };
+    assert_eq!(joints(&original), joints(&back));
+    let bad = robot(&["magnecko", "--export-urdf", "/nonexistent-dir/x.urdf"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent-dir/x.urdf"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -23,6 +23,7 @@ pub mod power;
 pub mod range;
 pub mod statics;
 pub mod urdf;
+pub mod urdf_export;
 
 pub use articulation::{ArticulationKind, FootContact, RobotWorld, WorldError, WorldParams};
 pub use constants::EARTH_GRAVITY_MPS2;

@@ -8,6 +8,9 @@
 //! ([`robot::gravity_comp::leg_gravity_torques`]), i.e. the legs' feed-forward,
 //! with its share of the joint's effort limit as a motor-sizing figure.
 //!
+//! `offload-twin robot NAME --export-urdf FILE` writes the robot as the twin
+//! models it to a URDF file ([`robot::urdf_export`]).
+//!
 //! Exit code 0 on success, 2 (bad input) when the name is not a built-in robot and
 //! the file cannot be read or is not a usable URDF.
 
@@ -36,6 +39,10 @@ pub struct RobotArgs {
     /// upright base (default Earth's 9.81).
     #[arg(long, value_name = "G", requires = "gravity_torques")]
     pub gravity_mps2: Option<f64>,
+    /// Write the robot as the twin models it (after the loader's repairs) to
+    /// this URDF file, e.g. to load the built-in robot in another simulator.
+    #[arg(long, value_name = "FILE", conflicts_with = "gravity_torques")]
+    pub export_urdf: Option<PathBuf>,
 }
 
 /// One row of `robot --gravity-torques`.
@@ -239,6 +246,23 @@ pub fn run(args: &RobotArgs) -> ExitCode {
     }
     if args.gravity_torques {
         return run_gravity_torques(args, &model);
+    }
+    if let Some(path) = &args.export_urdf {
+        if let Err(e) = std::fs::write(path, robot::urdf_export::to_urdf(&model)) {
+            crate::errln!("error: `--export-urdf {}`: {e}", path.display());
+            return ExitCode::from(2);
+        }
+        for w in &warnings {
+            crate::errln!("warning: {w} (written as repaired)");
+        }
+        crate::outln!(
+            "wrote `{}` ({} links, {} joints) to {}",
+            model.name,
+            model.links.len(),
+            model.joints.len(),
+            path.display()
+        );
+        return ExitCode::SUCCESS;
     }
     if args.json {
         crate::outln!("{}", describe_json(&model, &warnings));

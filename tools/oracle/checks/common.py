@@ -18,7 +18,8 @@ class Context:
 @dataclasses.dataclass
 class Result:
     """One compared quantity: the twin's value, the oracle's, the relative
-    error |twin − oracle| / |oracle|, the tolerance and why it is that."""
+    error |twin − oracle| / |oracle| (or / `scale`), the tolerance and why it
+    is that."""
 
     check: str
     quantity: str
@@ -26,10 +27,14 @@ class Result:
     oracle: float
     tolerance: float
     reason: str
+    # what the difference is relative to (default |oracle|), e.g. max |H| for
+    # an entry of a matrix
+    scale: float = 0.0
 
     @property
     def error(self) -> float:
-        return abs(self.twin - self.oracle) / max(abs(self.oracle), 1e-300)
+        scale = self.scale if self.scale > 0 else abs(self.oracle)
+        return abs(self.twin - self.oracle) / max(scale, 1e-300)
 
     @property
     def passed(self) -> bool:
@@ -38,6 +43,7 @@ class Result:
     def __post_init__(self):
         self.twin = float(self.twin)
         self.oracle = float(self.oracle)
+        self.scale = float(self.scale)
 
 
 def format_table(results) -> str:
@@ -73,3 +79,26 @@ def run_twin(ctx: Context, scenario_text: str, duration_s: float) -> list:
                 for row in csv.DictReader(f)
             ]
     return rows
+
+
+def run_engine(ctx: Context, request: dict) -> dict:
+    """Answer one request of the robot engine's oracle example
+    (robot/examples/oracle.rs, built beside the twin by `cargo test`)."""
+    import json
+
+    exe = ctx.twin.parent / "examples" / "oracle"
+    if not exe.exists():
+        raise FileNotFoundError(
+            f"{exe} not found: build it with `cargo build --workspace --examples` "
+            "(cargo test --workspace builds it too)")
+    out = subprocess.run([str(exe)], input=json.dumps(request), check=True,
+                         capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+def public_robot(ctx: Context, relative: str):
+    """A URDF of the example-robot-data wheel that robot/tests/public_urdfs.rs
+    fetches into target/test-robots (None when it is not there)."""
+    path = (ctx.root / "target" / "test-robots" / "cmeel.prefix" / "share"
+            / "example-robot-data" / "robots" / relative)
+    return path if path.exists() else None

@@ -9,6 +9,17 @@ use super::{ExternalForce, ReducedArticulation, ReducedError};
 use crate::model::JointKind;
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
+/// H(q) and C(q, u) at one state ([`ReducedArticulation::dynamics_terms`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynamicsTerms {
+    /// Number of generalized velocities n.
+    pub dofs: usize,
+    /// The mass matrix, n × n row-major, kg / kg m² / kg m.
+    pub mass_matrix: Vec<f64>,
+    /// The bias forces C(q, u), N / N m.
+    pub bias: Vec<f64>,
+}
+
 impl ReducedArticulation {
     /// Link poses and twists from the state (the base pose, q, u).
     pub(super) fn kinematics(&mut self) {
@@ -279,6 +290,25 @@ impl ReducedArticulation {
         while let Some(k) = d {
             row[k] = self.motion[k].dot(f);
             d = self.dof_parent[k];
+        }
+    }
+
+    /// The equations of motion's terms at the current state, H(q) u̇ + C(q, u) = τ:
+    /// the mass matrix H (CRBA, RBDA §6.2) and the bias C (RNEA with u̇ = 0,
+    /// RBDA §5.3: Coriolis, centrifugal, gyroscopic and gravity), without the
+    /// armature, the drives and any contact. Coordinates as the engine's: for a
+    /// floating base (velocity of the base-frame origin, angular velocity), both
+    /// in world axes, then q̇ in model joint order. For inspection and for
+    /// checking the engine against another (tools/oracle/).
+    pub fn dynamics_terms(&mut self, gravity_mps2: &Vector3<f64>) -> DynamicsTerms {
+        self.kinematics();
+        self.bodies_in_origin_frame();
+        self.bias_forces(gravity_mps2, &[]);
+        self.mass_matrix();
+        DynamicsTerms {
+            dofs: self.n,
+            mass_matrix: self.h.clone(),
+            bias: self.bias.clone(),
         }
     }
 

@@ -54,6 +54,7 @@ mod pgs;
 mod spatial;
 
 pub use contacts::BodyContact;
+pub use dynamics::DynamicsTerms;
 
 use super::{Engine, EngineError, EngineSetup, ExternalForce, FootContact, JointDrive};
 use crate::contact::ContactParams;
