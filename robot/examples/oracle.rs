@@ -7,6 +7,7 @@
 //! ```json
 //! { "robot": "magnecko" | "path/to/robot.urdf",
 //!   "fixed_base": false, "floor": false, "friction": 0.8,
+//!   "max_iterations": 50, "tolerance_mps": 1e-6,
 //!   "gravity_mps2": [0, 0, -9.81],
 //!   "task": "terms" | "simulate",
 //!   "states": [ { "base_pos_m": [x, y, z], "base_quat_wxyz": [w, x, y, z],
@@ -18,7 +19,9 @@
 //! (`joints`); the base's angular velocity is in world axes. `terms` answers
 //! H(q) and C(q, u) at every state ([`ReducedArticulation::dynamics_terms`]);
 //! `simulate` steps from the first state with zero joint torque and answers
-//! the base pose and twist and q, q̇ every `sample_every` steps.
+//! the base pose and twist, q, q̇ and the floor's force on each link in
+//! contact (with its impulse-weighted point, the centre of pressure) every
+//! `sample_every` steps.
 //!
 //! Run: `cargo run --example oracle < request.json` (the oracle suite runs
 //! `target/debug/examples/oracle`, which `cargo test --workspace` builds).
@@ -89,9 +92,18 @@ fn run() -> Result<Value, String> {
     let merged = model.merged();
     let nj = merged.num_actuated();
     let flag = |k: &str| req.get(k).and_then(Value::as_bool).unwrap_or(false);
+    let defaults = ContactParams::default();
     let contact = ContactParams {
         friction: req.get("friction").and_then(Value::as_f64).unwrap_or(0.8),
-        ..ContactParams::default()
+        max_iterations: req
+            .get("max_iterations")
+            .and_then(Value::as_u64)
+            .map_or(defaults.max_iterations, |n| n as usize),
+        tolerance_mps: req
+            .get("tolerance_mps")
+            .and_then(Value::as_f64)
+            .unwrap_or(defaults.tolerance_mps),
+        ..defaults
     };
     let g = vec_of(&req, "gravity_mps2", 3)?;
     let g = Vector3::new(g[0], g[1], g[2]);
@@ -162,6 +174,17 @@ fn run() -> Result<Value, String> {
                         "w_base_radps": w.as_slice(),
                         "q": e.q(),
                         "qd": e.qd(),
+                        "contacts": e
+                            .contacts()
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, c)| c.normal_impulse_ns > 0.0)
+                            .map(|(link, c)| json!({
+                                "link": merged.links[link].name,
+                                "force_n": c.force_world_n.as_slice(),
+                                "point_m": c.point_world_m.as_slice(),
+                            }))
+                            .collect::<Vec<_>>(),
                     }));
                 }
                 if k < steps {

@@ -3,7 +3,10 @@
 
 Runs every check in tools/oracle/checks/ (one module per check, each with a
 `run(ctx) -> list[Result]` function), prints one table in a common format and
-exits 1 when a check fails. Without MuJoCo (`pip install mujoco`) it says so
+exits 1 when a check fails. A row marked as an open defect (a defect a check
+found, not fixed yet, listed in docs/validation.md) is shown as failing
+without failing the suite, and fails the suite once it passes, so that the
+mark cannot outlive the defect. Without MuJoCo (`pip install mujoco`) it says so
 and exits 0, so that CI without network passes.
 
     python3 tools/oracle/run.py [--twin PATH] [--only NAME] [--json FILE]
@@ -56,8 +59,10 @@ def main() -> int:
         module = importlib.import_module(f"checks.{name}")
         results.extend(module.run(ctx))
     print(format_table(results))
-    failed = [r for r in results if not r.passed]
-    print(f"{len(results) - len(failed)} passed, {len(failed)} failed")
+    failed = [r for r in results if r.counts_as_failure]
+    defects = [r for r in results if r.open_defect and not r.passed]
+    passed = len(results) - len(failed) - len(defects)
+    print(f"{passed} passed, {len(failed)} failed, {len(defects)} open defects (docs/validation.md)")
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps([r.__dict__ for r in results], indent=2))
     return 1 if failed else 0

@@ -30,6 +30,10 @@ class Result:
     # what the difference is relative to (default |oracle|), e.g. max |H| for
     # an entry of a matrix
     scale: float = 0.0
+    # a defect found by this check and not fixed yet (its issue stays open):
+    # the row is reported as failing, but does not fail the suite; if it
+    # passes, the suite fails until the mark is removed (strict)
+    open_defect: str = ""
 
     @property
     def error(self) -> float:
@@ -39,6 +43,17 @@ class Result:
     @property
     def passed(self) -> bool:
         return self.error <= self.tolerance
+
+    @property
+    def status(self) -> str:
+        if self.open_defect:
+            return "NO (open defect)" if not self.passed else "PASSES: remove the open-defect mark"
+        return "yes" if self.passed else "NO"
+
+    @property
+    def counts_as_failure(self) -> bool:
+        """Fails the suite: a failing row, or a marked defect that now passes."""
+        return self.passed == bool(self.open_defect)
 
     def __post_init__(self):
         self.twin = float(self.twin)
@@ -55,7 +70,8 @@ def format_table(results) -> str:
     for r in results:
         lines.append(
             f"| {r.check} | {r.quantity} | {r.twin:.6g} | {r.oracle:.6g} | {r.error:.2e} | "
-            f"{r.tolerance:.0e} | {'yes' if r.passed else 'NO'} | {r.reason} |"
+            f"{r.tolerance:.0e} | {r.status} | {r.reason}"
+            + (f" **Open defect:** {r.open_defect}" if r.open_defect else "") + " |"
         )
     return "\n".join(lines)
 
@@ -102,3 +118,26 @@ def public_robot(ctx: Context, relative: str):
     path = (ctx.root / "target" / "test-robots" / "cmeel.prefix" / "share"
             / "example-robot-data" / "robots" / relative)
     return path if path.exists() else None
+
+
+def box_link_urdf(name: str, mass_kg: float, inertia, com=(0.0, 0.0, 0.0),
+                  collisions: str = "") -> str:
+    """One `<link>` with the given inertial (diagonal inertia about the CoM)
+    and collision elements."""
+    ixx, iyy, izz = inertia
+    return (f'<link name="{name}"><inertial><origin xyz="{com[0]!r} {com[1]!r} {com[2]!r}"/>'
+            f'<mass value="{mass_kg!r}"/><inertia ixx="{ixx!r}" ixy="0" ixz="0" iyy="{iyy!r}" '
+            f'iyz="0" izz="{izz!r}"/></inertial>{collisions}</link>')
+
+
+def body_axes(quat_wxyz, w_world):
+    """An angular velocity in body axes, from world axes and the body's rotation."""
+    import numpy as np
+
+    w, x, y, z = quat_wxyz
+    r = np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+    return r.T @ np.asarray(w_world)
