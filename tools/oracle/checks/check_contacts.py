@@ -104,21 +104,16 @@ def load_sharing(ctx, tmp):
     ]
 
 
-CREEP = ("a box on four contacts (also three) creeps at 3–7 mm/s within about 7° below "
-         "θ_c: after the first step's slip, projected Gauss–Seidel on one rigid body's "
-         "degenerate friction rows cycles between steps (the friction alternates "
-         "−8.7/−7.7 N around the 8.16 N needed) instead of reaching the full disc; "
-         "more sweeps (1000) halve it, dt 0.5 ms quarters it; at 10° below it sticks")
-
-
 def tilted_plane(ctx, tmp):
-    """Box on four spheres, μ = 0.5 (θ_c = atan μ = 26.57°): below θ_c it
-    sticks; at θ_c + 2° it slides with a = g (sin θ − μ cos θ)."""
+    """Box on four spheres, μ = 0.5 (θ_c = atan μ = 26.57°): at 10°, 2° and
+    0.5° below θ_c it sticks; at 0.5° and 2° above it slides with
+    a = g (sin θ − μ cos θ)."""
     mu = 0.5
     theta_c = math.atan(mu)
     results = []
-    cases = (("stick", 10, ""), ("stick", 2, CREEP), ("slide", -2, ""))
-    for label, below_deg, defect in cases:
+    # θ_c − 2° and − 0.5° once showed the box creeping at 3–7 mm/s (an
+    # approximate friction projection made Gauss–Seidel cycle; docs/validation.md)
+    for label, below_deg in (("stick", 10), ("stick", 2), ("stick", 0.5), ("slide", -0.5), ("slide", -2)):
         theta = theta_c - math.radians(below_deg)
         gravity = (G * math.sin(theta), 0.0, -G * math.cos(theta))
         samples = twin(ctx, tmp, "box", box_urdf(0.0), mu, gravity, rest(FOOT_R), 1.0)
@@ -130,8 +125,8 @@ def tilted_plane(ctx, tmp):
         if label == "stick":
             results.append(Result(
                 "contacts: tilted plane", f"θ = θ_c − {below_deg}° = {math.degrees(theta):.2f}°: "
-                "slip over 1 s, m (relative to 1 mm)", x[-1], 0.0, 1.0,
-                "sticks: less than 1 mm in 1 s", scale=1e-3, open_defect=defect))
+                "slip over 1 s, m (relative to 1 µm)", x[-1], 0.0, 1.0,
+                "sticks: less than 1 µm in 1 s (rigid Coulomb contact: none)", scale=1e-6))
             results.append(Result(
                 "contacts: tilted plane", f"MuJoCo's slip over 1 s at θ_c − {below_deg}°, m "
                 "(relative to 1 mm)", x_ref[-1], 0.0, 1.0, "the oracle sticks (noslip)", scale=1e-3))
@@ -139,11 +134,11 @@ def tilted_plane(ctx, tmp):
             exact = G * (math.sin(theta) - mu * math.cos(theta))
             fit = lambda tt, xx: 2 * np.polyfit(tt[tt >= 0.3], xx[tt >= 0.3], 2)[0]
             results.append(Result(
-                "contacts: tilted plane", f"θ = θ_c + 2° = {math.degrees(theta):.2f}°: sliding "
+                "contacts: tilted plane", f"θ = θ_c + {-below_deg}° = {math.degrees(theta):.2f}°: sliding "
                 "acceleration, m/s² (closed form g (sin θ − μ cos θ))", fit(t, x), exact, 0.01,
                 "1 %: Coulomb sliding in the velocity-level solve; fitted over 0.3–1 s"))
             results.append(Result(
-                "contacts: tilted plane", "sliding acceleration against MuJoCo's, m/s²",
+                "contacts: tilted plane", f"sliding acceleration at θ_c + {-below_deg}° against MuJoCo's, m/s²",
                 fit(t, x), fit(t_ref, x_ref), 0.01, "1 %, as against the closed form"))
     return results
 

@@ -129,12 +129,22 @@ pub(super) fn warm_start(
 /// (a11, a12; a12, a22), the slip velocity without its own friction
 /// w_f = (wf1, wf2) and the disc radius `bound` = μ λ_n.
 ///
-/// Sticking: the impulse that zeroes the slip, λ_t = −A_tt⁻¹ w_f, if it lies in
-/// the disc |λ_t| ≤ μλ_n. Otherwise sliding with maximal dissipation,
-/// λ_t = −μλ_n ŵ_t, ŵ_t the direction of the slip it leaves,
-/// w_t = w_f + A_tt λ_t (a few fixed-point passes; a radial projection of the
-/// sticking solution would tilt λ_t off the slip when A_tt is not isotropic).
-/// No normal impulse (`bound` ≤ 0): no friction.
+/// The impulse is the minimiser of the contact's share of the step's kinetic
+/// energy, ½ λᵀ A_tt λ + λᵀ w_f over the disc |λ| ≤ μλ_n (the discrete
+/// maximal-dissipation principle, Stewart & Trinkle 1996; Anitescu & Potra
+/// 1997). Sticking: λ_t = −A_tt⁻¹ w_f, the impulse that zeroes the slip, if it
+/// lies in the disc. Otherwise sliding on the circle: the disc-constrained
+/// minimiser (a trust-region subproblem, Moré & Sorensen 1983) is
+/// λ_t(ν) = −(A_tt + ν I)⁻¹ w_f with ν > 0 such that |λ_t| = μλ_n, found by
+/// Newton's method on the secular equation 1/|λ_t(ν)| − 1/(μλ_n) = 0 (monotone
+/// from ν = 0); the slip it leaves, w_f + A_tt λ_t = −ν λ_t, is exactly
+/// opposite the impulse. Because each block step minimises the same convex
+/// function exactly, Gauss–Seidel over the contacts is block coordinate
+/// descent and converges where the friction rows are degenerate (several
+/// contacts on one body) — an approximate projection (a radial clamp, or a few
+/// fixed-point passes towards the slip direction) is not a descent step and
+/// can cycle, letting such a body creep below the friction limit
+/// (docs/validation.md). No normal impulse (`bound` ≤ 0): no friction.
 pub(super) fn friction_block(
     (a11, a12, a22): (f64, f64, f64),
     (wf1, wf2): (f64, f64),
@@ -154,16 +164,31 @@ pub(super) fn friction_block(
         n1 = 0.0;
         n2 = 0.0;
     } else if n1 * n1 + n2 * n2 > bound * bound {
-        let (mut d1, mut d2) = (wf1, wf2);
-        for _ in 0..4 {
-            let norm = (d1 * d1 + d2 * d2).sqrt();
-            if norm <= 1e-300 {
+        // λ(ν) = −(A + νI)⁻¹ w_f; Newton on φ(ν) = 1/|λ(ν)| − 1/bound, with
+        // φ'(ν) = λᵀ (A + νI)⁻¹ λ / |λ|³, increasing ν monotonically to the root
+        let scale = (a11 + a22).abs().max(1e-300);
+        let mut nu = 0.0_f64;
+        for _ in 0..50 {
+            let (b11, b22) = (a11 + nu, a22 + nu);
+            let det = b11 * b22 - a12 * a12;
+            if !(det > 1e-14 * (b11 * b22).abs().max(1e-300)) {
+                // singular at ν (a degenerate block): step off it
+                nu = if nu > 0.0 { 2.0 * nu } else { 1e-12 * scale };
+                continue;
+            }
+            let l1 = -(b22 * wf1 - a12 * wf2) / det;
+            let l2 = -(-a12 * wf1 + b11 * wf2) / det;
+            let norm = (l1 * l1 + l2 * l2).sqrt();
+            n1 = l1;
+            n2 = l2;
+            if norm <= 1e-300 || (norm - bound).abs() <= 1e-12 * bound {
                 break;
             }
-            n1 = -bound * d1 / norm;
-            n2 = -bound * d2 / norm;
-            d1 = wf1 + a11 * n1 + a12 * n2;
-            d2 = wf2 + a12 * n1 + a22 * n2;
+            // q = λᵀ (A + νI)⁻¹ λ
+            let (m1, m2) = ((b22 * l1 - a12 * l2) / det, (-a12 * l1 + b11 * l2) / det);
+            let q = l1 * m1 + l2 * m2;
+            let phi = 1.0 / norm - 1.0 / bound;
+            nu = (nu - phi * norm * norm * norm / q.max(1e-300)).max(0.0);
         }
         let norm = (n1 * n1 + n2 * n2).sqrt();
         if norm > bound {
@@ -497,6 +522,41 @@ mod tests {
     }
 
     #[test]
+    /// The sliding impulse minimises ½ λᵀAλ + λᵀw over the disc: no point of
+    /// the circle (sampled every 0.01°) does better, for anisotropic and for
+    /// singular blocks (a rigid body's contact whose two rows coincide).
+    fn friction_block_minimises_the_energy_over_the_disc() {
+        let energy = |a: (f64, f64, f64), w: (f64, f64), l: (f64, f64)| {
+            0.5 * (a.0 * l.0 * l.0 + 2.0 * a.1 * l.0 * l.1 + a.2 * l.1 * l.1)
+                + l.0 * w.0
+                + l.1 * w.1
+        };
+        for (a, w, bound) in [
+            ((0.8, 0.3, 0.2), (1.0, 2.0), 0.4),
+            ((2.0, -0.9, 0.5), (-0.3, 0.7), 0.05),
+            ((1.0, 1.0, 1.0), (0.5, -0.2), 0.1),
+            ((0.5, 0.0, 1e-9), (0.0, 1.0), 0.3),
+        ] {
+            let l = friction_block(a, w, bound);
+            assert!(
+                ((l.0 * l.0 + l.1 * l.1).sqrt() - bound).abs() < 1e-9 * bound,
+                "{l:?}"
+            );
+            let best = (0..36_000)
+                .map(|k| {
+                    let t = (k as f64) * std::f64::consts::TAU / 36_000.0;
+                    energy(a, w, (bound * t.cos(), bound * t.sin()))
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                energy(a, w, l) <= best + 1e-12,
+                "{a:?} {w:?}: {} vs {best}",
+                energy(a, w, l)
+            );
+        }
+    }
+
+    #[test]
     fn friction_block_projects_onto_the_coulomb_disc() {
         let iso = (0.5, 0.0, 0.5);
         // inside the disc: the sticking impulse −A⁻¹ w_f
@@ -532,7 +592,10 @@ mod tests {
         let c_block = cos((n1, n2), leaves((n1, n2)));
         let c_radial = cos(radial, leaves(radial));
         assert!(c_block < c_radial, "cos {c_block} vs radial {c_radial}");
-        assert!(c_block < -0.99, "cos = {c_block}");
+        assert!(
+            c_block < -1.0 + 1e-9,
+            "exactly opposite the slip it leaves: cos = {c_block}"
+        );
     }
 
     #[test]
