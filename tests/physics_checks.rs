@@ -350,8 +350,14 @@ fn same_scenario_and_seed_give_identical_results() {
 
     // `sim.seed` reaches the rig: the operator pushing the gantry of the rig
     // walk pushes otherwise with another seed, so the rope figures of
-    // `summary.json` differ, and only through the push noise.
-    let seeded = |extra: &[&str]| run(&rig_scenario(extra), 0.6);
+    // `summary.json` differ, and with the start's perturbation off
+    // (`[sim.perturbation]`, docs/scenarios.md) only through the push noise.
+    let still_start = [
+        "sim.perturbation.joint_offset_rad=0",
+        "sim.perturbation.base_yaw_rad=0",
+        "sim.perturbation.base_position_m=0",
+    ];
+    let seeded = |extra: &[&str]| run(&rig_scenario(&[&still_start[..], extra].concat()), 0.6);
     let other = seeded(&["sim.seed=1"]);
     assert_eq!(other.summary.seed, 1);
     let figures = |r: &RunResult| {
@@ -361,7 +367,7 @@ fn same_scenario_and_seed_give_identical_results() {
             r.summary.max_geometric_vertical_error_n,
         ]
     };
-    let (fa, fo) = (figures(&a), figures(&other));
+    let (fa, fo) = (figures(&seeded(&["sim.seed=0"])), figures(&other));
     for (i, (x, y)) in fa.iter().zip(&fo).enumerate() {
         assert!(x.is_finite() && y.is_finite());
         assert_ne!(x, y, "rope figure {i} is the same for seeds 0 and 1");

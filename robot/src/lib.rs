@@ -20,6 +20,7 @@ pub mod gravity_comp;
 pub mod magnecko;
 pub mod model;
 pub mod power;
+pub mod randomize;
 pub mod range;
 pub mod statics;
 pub mod urdf;

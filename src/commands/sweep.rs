@@ -97,7 +97,7 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<sweep::SweepReport> {
     };
     let report = sweep::run_sweep(&study, runs, &out, &opts, simulate)?;
     if shard.is_whole() && !study.plots.is_empty() {
-        let results = sweep::Results::read(&report.results, study.axes.len())?;
+        let results = sweep::Results::read(&report.results, study.axis_paths().len())?;
         let title = if study.description.is_empty() {
             study.name.clone()
         } else {

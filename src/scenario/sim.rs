@@ -1,4 +1,6 @@
-//! `[sim]`: the physics step, the length of the run and its random seed.
+//! `[sim]`: the physics step, the length of the run, its random seed and
+//! what the seed varies (`[sim.perturbation]`, `[sim.observation_noise]`;
+//! the rig's operator push noise is `rig.gantry.operator.push_noise_*`).
 
 use serde::{Deserialize, Serialize};
 
@@ -8,6 +10,7 @@ use super::validate::Checker;
 /// `reduced` (default), `impulse` (`impulse_joints` accepted, deprecated) and
 /// `multibody`.
 pub use robot::ArticulationKind;
+use robot::randomize::{InitialPerturbation, ObservationNoise};
 use robot::{ParamRange, WorldParams};
 
 /// Physics steps accepted in mode `rig`: [0.0001, 0.008] s, the robot crate's
@@ -33,9 +36,20 @@ pub struct SimParams {
     /// Length of the run, s. Default 15 (paper, Results: 15 s experiments);
     /// allowed range (0, 600].
     pub duration_s: f64,
-    /// Seed of every random draw in the run (noise, initial perturbations).
-    /// Default 0. The same scenario and seed give the same run.
+    /// Seed of every random draw in the run: the initial-state perturbation
+    /// (`perturbation`), the observation noise (`observation_noise`) and, on
+    /// the rig, the operator's push noise. Default 0. The same scenario and
+    /// seed give the same run.
     pub seed: u64,
+    /// `[sim.perturbation]`: half-widths of the uniform initial-state
+    /// perturbation the seed draws (joint offsets, base yaw, base x-y
+    /// position; `robot::randomize::InitialPerturbation`). Default all 0:
+    /// every seed starts from the same state.
+    pub perturbation: InitialPerturbation,
+    /// `[sim.observation_noise]`: Isaac Lab-style uniform noise on what the
+    /// controller reads, one half-width per term
+    /// (`robot::randomize::ObservationNoise`). Default all 0: no noise.
+    pub observation_noise: ObservationNoise,
     /// Joint model. Default `reduced`.
     pub articulation: ArticulationKind,
     /// rapier substeps per physics step (its `num_solver_iterations`: each is one
@@ -55,6 +69,8 @@ impl Default for SimParams {
             dt_s: 0.002,
             duration_s: 15.0,
             seed: 0,
+            perturbation: InitialPerturbation::default(),
+            observation_noise: ObservationNoise::default(),
             articulation: ArticulationKind::Reduced,
             solver_substeps: 4,
             stabilization_iterations: 2,
@@ -83,6 +99,12 @@ impl SimParams {
             );
         }
         c.open_closed("sim.duration_s", self.duration_s, 0.0, MAX_DURATION_S, "s");
+        for (name, value, range) in self.perturbation.ranges() {
+            c.range(&format!("sim.perturbation.{name}"), value, &range);
+        }
+        for (name, value, range) in self.observation_noise.ranges() {
+            c.range(&format!("sim.observation_noise.{name}"), value, &range);
+        }
         c.range(
             "sim.solver_substeps",
             self.solver_substeps as f64,
@@ -178,6 +200,28 @@ mod tests {
             };
             assert!(params.validate().is_ok(), "dt_s = {dt_s}");
         }
+    }
+
+    #[test]
+    fn what_the_seed_varies_is_checked_against_its_ranges() {
+        let mut c = Checker::default();
+        let mut sim = SimParams::default();
+        sim.perturbation.base_yaw_rad = 4.0;
+        sim.observation_noise.joint_vel_radps = -1.0;
+        sim.check(&mut c, false);
+        let fields: Vec<&str> = c.violations.iter().map(|v| v.field.as_str()).collect();
+        assert_eq!(
+            fields,
+            [
+                "sim.perturbation.base_yaw_rad",
+                "sim.observation_noise.joint_vel_radps"
+            ]
+        );
+        assert!(
+            c.violations[0].message.contains("[0, 3.14"),
+            "{:?}",
+            c.violations
+        );
     }
 
     #[test]

@@ -19,6 +19,7 @@ use robot::control::hold::{HoldController, HoldParams};
 use robot::control::runner::{ClosedLoop, RunnerParams};
 use robot::model::RobotModel;
 use robot::power::PowerParams;
+use robot::randomize::NoiseSource;
 use robot::{RobotWorld, WorldParams, magnecko};
 
 use super::SimError;
@@ -154,6 +155,34 @@ fn standing_height_m(model: &RobotModel) -> Result<f64, SimError> {
     }
 }
 
+/// The initial base pose and joint positions of the run: the base at
+/// `height_m` above the origin and the model's default joint positions, moved
+/// by the draw of `sim.seed` from `sim.perturbation` (joint offsets clamped to
+/// the joint limits; base yaw about world z, base x-y offset).
+pub fn initial_state(
+    scenario: &Scenario,
+    model: &RobotModel,
+    height_m: f64,
+) -> (Isometry3<f64>, Vec<f64>) {
+    let draw = scenario
+        .sim
+        .perturbation
+        .draw(scenario.sim.seed, model.default_q.len());
+    let start = draw.apply_to_base(&Isometry3::translation(0.0, 0.0, height_m));
+    let q0 = model
+        .default_q
+        .iter()
+        .zip(model.actuated_joints())
+        .zip(&draw.joint_offsets_rad)
+        .map(|((q, joint), dq)| {
+            let q = q + dq;
+            let q = joint.limits.lower.map_or(q, |lo| q.max(lo));
+            joint.limits.upper.map_or(q, |hi| q.min(hi))
+        })
+        .collect();
+    (start, q0)
+}
+
 fn controller_for(
     scenario: &Scenario,
     world: &RobotWorld,
@@ -242,8 +271,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
         }
         None => standing_height_m(&model)?,
     };
-    let start = Isometry3::translation(0.0, 0.0, height_m);
-    let q0 = model.default_q.clone();
+    let (start, q0) = initial_state(scenario, &model, height_m);
     let world = RobotWorld::new(&model, world_params, start, &q0).map_err(SimError::World)?;
 
     let legs = switches::legs_feel_earth_gravity(
@@ -294,17 +322,22 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
         power: robot_power,
         ..RunnerParams::default()
     };
-    let closed_loop = ClosedLoop::new(world, controller, runner_params).map_err(|e| match e {
-        robot::control::runner::RunnerError::OutOfRange {
-            name,
-            value,
-            allowed,
-        } => build_error(
-            "environment",
-            format!("closed-loop parameter {name} = {value} is out of range (allowed {allowed})"),
-        ),
-        other => SimError::Runner(other),
-    })?;
+    let noise = NoiseSource::new(scenario.sim.observation_noise, scenario.sim.seed);
+    let closed_loop = ClosedLoop::new(world, controller, runner_params)
+        .map_err(|e| match e {
+            robot::control::runner::RunnerError::OutOfRange {
+                name,
+                value,
+                allowed,
+            } => build_error(
+                "environment",
+                format!(
+                    "closed-loop parameter {name} = {value} is out of range (allowed {allowed})"
+                ),
+            ),
+            other => SimError::Runner(other),
+        })?
+        .with_observation_noise(noise);
     Ok(BuiltSim {
         model: Arc::new(model),
         closed_loop,

@@ -134,6 +134,10 @@ pub struct Manifest {
     /// The axes and their values.
     #[serde(default)]
     pub axes: Vec<AxisRecord>,
+    /// Replicates per design point (the study's `seeds`: `sim.seed` = 0 …
+    /// N−1), `null` when the study has none.
+    #[serde(default)]
+    pub seeds: Option<usize>,
     /// Parameter columns.
     pub params: Vec<String>,
     /// Metric columns.
@@ -217,6 +221,7 @@ impl Manifest {
                     values: a.values.clone(),
                 })
                 .collect(),
+            seeds: study.seeds,
             params: study.axis_paths(),
             metrics: metric_names.to_vec(),
             plots: study.plots.clone(),
@@ -304,6 +309,14 @@ impl Manifest {
                     format!("{} axes against {}", self.axes.len(), other.axes.len())
                 });
             return Some(format!("the axes: {what}"));
+        }
+        if self.seeds != other.seeds {
+            let n = |s: Option<usize>| s.map_or("none".to_owned(), |n| n.to_string());
+            return Some(format!(
+                "the replicates (`seeds`): {} against {}",
+                n(self.seeds),
+                n(other.seeds)
+            ));
         }
         if self.run_count != other.run_count {
             return Some(format!(
@@ -415,10 +428,10 @@ pub fn prepare(
 /// `path=value, …` of a run, for messages.
 pub fn describe(study: &Study, spec: &RunSpec) -> String {
     study
-        .axes
+        .axis_paths()
         .iter()
         .zip(&spec.values)
-        .map(|(a, v)| format!("{}={}", a.path, cell_text(v)))
+        .map(|(path, v)| format!("{path}={}", cell_text(v)))
         .collect::<Vec<_>>()
         .join(", ")
 }

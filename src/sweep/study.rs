@@ -21,7 +21,10 @@
 //! (any TOML values: numbers, strings, booleans), `range = { start, stop,
 //! count }` or `range = { start, stop, step }` (both ends included), or
 //! `random = { min, max, count, seed }` (uniform samples, `log = true` for
-//! log-uniform). The fields are documented in `docs/studies.md`.
+//! log-uniform). `seeds = N` replicates every design point over
+//! `sim.seed` = 0 … N−1 (the seed varies fastest; `results.csv` keeps one
+//! row per run, with a `sim.seed` column). The fields are documented in
+//! `docs/studies.md`.
 
 use std::path::{Path, PathBuf};
 
@@ -31,6 +34,9 @@ use super::error::SweepError;
 use super::results::FIXED_COLUMNS;
 use crate::figures::{self, Figure};
 use crate::scenario::{BUILTIN_SCENARIOS, Scenario};
+
+/// Path of the replicate column that `seeds` adds.
+pub const SEED_PATH: &str = "sim.seed";
 
 /// Most runs one study may expand to: a guard against a typo such as
 /// `count = 10000` on three grid axes.
@@ -164,6 +170,12 @@ pub struct StudyFile {
     /// The axes, in order; at least one.
     #[serde(default)]
     pub axis: Vec<AxisSpec>,
+    /// Replicates of every design point: each runs with `sim.seed` = 0 … N−1
+    /// (what a seed varies: `[sim.perturbation]`, `[sim.observation_noise]`,
+    /// the operator's push noise). Default none: each point runs once with
+    /// the base's seed. At least 1; an axis on `sim.seed` as well is an error.
+    #[serde(default)]
+    pub seeds: Option<usize>,
     /// Plots to draw when the sweep is done.
     #[serde(default)]
     pub plot: Vec<PlotSpec>,
@@ -191,8 +203,10 @@ pub struct Study {
     pub set: Vec<String>,
     /// How the axes combine.
     pub combine: Combine,
-    /// The axes with their values.
+    /// The axes with their values (the design, without the replicates).
     pub axes: Vec<Axis>,
+    /// Replicates per design point (`seeds`), `None` when not replicated.
+    pub seeds: Option<usize>,
     /// The plots.
     pub plots: Vec<PlotSpec>,
     /// SHA-256 of the study file's text, hex (recorded in `sweep.json`).
@@ -217,7 +231,8 @@ pub struct RunSpec {
     /// Index of the run in the study's full expansion (0-based); stable for
     /// a given study file, so it identifies the run across shards and resumes.
     pub run_id: usize,
-    /// One value per axis, in axis order, as TOML value text.
+    /// One value per parameter column ([`Study::axis_paths`]: the axes in
+    /// order, then the seed when the study has `seeds`), as TOML value text.
     pub values: Vec<String>,
 }
 
@@ -228,10 +243,10 @@ impl RunSpec {
         let mut overrides = study.set.clone();
         overrides.extend(
             study
-                .axes
+                .axis_paths()
                 .iter()
                 .zip(&self.values)
-                .map(|(axis, value)| format!("{}={}", axis.path, value)),
+                .map(|(path, value)| format!("{path}={value}")),
         );
         overrides.extend(extra.iter().cloned());
         overrides
@@ -321,7 +336,21 @@ impl Study {
                 values,
             });
         }
-        let run_count = match file.combine {
+        if let Some(n) = file.seeds {
+            if n == 0 {
+                return Err(bad(
+                    "seeds = 0: a study replicates each point at least once (allowed range [1, …])"
+                        .to_owned(),
+                ));
+            }
+            if let Some(i) = axes.iter().position(|a| a.path == SEED_PATH) {
+                return Err(bad(format!(
+                    "axis[{i}] sweeps `{SEED_PATH}` and `seeds = {n}` replicates over it too; \
+                     keep one of them"
+                )));
+            }
+        }
+        let design_count = match file.combine {
             Combine::Grid => axes
                 .iter()
                 .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
@@ -341,6 +370,9 @@ impl Study {
                 n
             }
         };
+        let run_count = design_count
+            .checked_mul(file.seeds.unwrap_or(1))
+            .unwrap_or(usize::MAX);
         if run_count > MAX_RUNS {
             return Err(bad(format!(
                 "the axes expand to {run_count} runs; at most {MAX_RUNS} are allowed"
@@ -360,7 +392,10 @@ impl Study {
                 .enumerate()
                 .map(|(j, y)| (format!("y[{j}]"), y));
             let group = plot.group.as_ref().map(|g| ("group".to_owned(), g));
-            let axis_paths: Vec<String> = axes.iter().map(|a| a.path.clone()).collect();
+            let mut axis_paths: Vec<String> = axes.iter().map(|a| a.path.clone()).collect();
+            if file.seeds.is_some() {
+                axis_paths.push(SEED_PATH.to_owned());
+            }
             for (field, name) in x.into_iter().chain(ys).chain(group) {
                 check_plot_column(name, &axis_paths)
                     .map_err(|m| bad(format!("plot[{i}].{field}: {m}")))?;
@@ -409,16 +444,22 @@ impl Study {
             set: file.set,
             combine: file.combine,
             axes,
+            seeds: file.seeds,
             plots: file.plot,
         })
     }
 
-    /// Number of runs of the whole study.
-    pub fn run_count(&self) -> usize {
+    /// Number of design points (runs without the replicates).
+    pub fn design_count(&self) -> usize {
         match self.combine {
             Combine::Grid => self.axes.iter().map(|a| a.values.len()).product(),
             Combine::Zip => self.axes.first().map_or(0, |a| a.values.len()),
         }
+    }
+
+    /// Number of runs of the whole study: design points × replicates.
+    pub fn run_count(&self) -> usize {
+        self.design_count() * self.seeds.unwrap_or(1)
     }
 
     /// Every run of the study, in `run_id` order.
@@ -426,13 +467,16 @@ impl Study {
         (0..self.run_count()).map(|i| self.run(i)).collect()
     }
 
-    /// The run with index `run_id` (< [`Study::run_count`]).
+    /// The run with index `run_id` (< [`Study::run_count`]): design point
+    /// `run_id / seeds`, seed `run_id % seeds` (the seed varies fastest).
     pub fn run(&self, run_id: usize) -> RunSpec {
-        let values = match self.combine {
-            Combine::Zip => self.axes.iter().map(|a| a.values[run_id].clone()).collect(),
+        let replicates = self.seeds.unwrap_or(1);
+        let (point, seed) = (run_id / replicates, run_id % replicates);
+        let mut values: Vec<String> = match self.combine {
+            Combine::Zip => self.axes.iter().map(|a| a.values[point].clone()).collect(),
             Combine::Grid => {
                 // Mixed radix, last axis fastest.
-                let mut rest = run_id;
+                let mut rest = point;
                 let mut values = vec![String::new(); self.axes.len()];
                 for (slot, axis) in values.iter_mut().zip(&self.axes).rev() {
                     let n = axis.values.len();
@@ -442,12 +486,20 @@ impl Study {
                 values
             }
         };
+        if self.seeds.is_some() {
+            values.push(seed.to_string());
+        }
         RunSpec { run_id, values }
     }
 
-    /// The axis paths, in order (the parameter columns of `results.csv`).
+    /// The parameter columns of `results.csv`: the axis paths in order, then
+    /// `sim.seed` when the study has `seeds`.
     pub fn axis_paths(&self) -> Vec<String> {
-        self.axes.iter().map(|a| a.path.clone()).collect()
+        let mut paths: Vec<String> = self.axes.iter().map(|a| a.path.clone()).collect();
+        if self.seeds.is_some() {
+            paths.push(SEED_PATH.to_owned());
+        }
+        paths
     }
 }
 
@@ -641,6 +693,51 @@ mod tests {
         all.sort();
         all.dedup();
         assert_eq!(all.len(), 6);
+    }
+
+    #[test]
+    fn seeds_replicate_every_design_point_with_the_seed_fastest() {
+        for combine in ["grid", "zip"] {
+            let s = study(&format!(
+                r#"
+                base = "b"
+                combine = "{combine}"
+                seeds = 3
+                [[axis]]
+                path = "a"
+                values = [1.0, 2.0]
+                [[plot]]
+                x = "sim.seed"
+                y = ["mean_power_w"]
+                "#
+            ))
+            .unwrap();
+            assert_eq!((s.design_count(), s.run_count()), (2, 6));
+            assert_eq!(s.axis_paths(), ["a", "sim.seed"]);
+            let values: Vec<String> = s.runs().iter().map(|r| r.values.join(",")).collect();
+            assert_eq!(
+                values,
+                ["1.0,0", "1.0,1", "1.0,2", "2.0,0", "2.0,1", "2.0,2"]
+            );
+            let overrides = s.run(4).overrides(&s, &[]);
+            assert_eq!(overrides, ["a=2.0", "sim.seed=1"]);
+        }
+        let err = study(
+            r#"
+            base = "b"
+            seeds = 2
+            [[axis]]
+            path = "sim.seed"
+            values = [0, 1]
+            "#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("keep one of them"), "{err}");
+        let err = study("base = \"b\"\nseeds = 0\n[[axis]]\npath = \"a\"\nvalues = [1]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("seeds = 0"), "{err}");
     }
 
     #[test]

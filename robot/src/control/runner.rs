@@ -318,6 +318,8 @@ pub struct ClosedLoop {
     state: LoopState,
     /// Wall-clock time spent in the controller's `step` so far, s (timing only).
     controller_wall_s: f64,
+    /// Observation noise added to what the controller reads (none by default).
+    noise: Option<crate::randomize::NoiseSource>,
 }
 
 impl ClosedLoop {
@@ -353,7 +355,16 @@ impl ClosedLoop {
             initial_height_m,
             state: LoopState::Up,
             controller_wall_s: 0.0,
+            noise: None,
         })
+    }
+
+    /// The loop with observation noise on what the controller reads (base
+    /// pose and twist, joint state; [`crate::randomize::ObservationNoise`]);
+    /// all-zero half-widths add none and draw nothing.
+    pub fn with_observation_noise(mut self, noise: crate::randomize::NoiseSource) -> Self {
+        self.noise = (!noise.params().is_zero()).then_some(noise);
+        self
     }
 
     /// Physics steps per control step.
@@ -467,14 +478,24 @@ impl ClosedLoop {
             .map(|c| c.in_contact)
             .collect();
         let (v, w) = self.world.base_twist();
-        let command = self.command;
-        let input = ControlInput {
-            t_s: self.world.time_s(),
+        let mut obs = crate::randomize::Observed {
             world_from_base: self.world.world_from_base(),
             base_lin_vel_world_mps: v,
             base_ang_vel_world_radps: w,
-            q_rad: &q,
-            qd_radps: &qd,
+            q_rad: q,
+            qd_radps: qd,
+        };
+        if let Some(noise) = &mut self.noise {
+            noise.apply(&mut obs);
+        }
+        let command = self.command;
+        let input = ControlInput {
+            t_s: self.world.time_s(),
+            world_from_base: obs.world_from_base,
+            base_lin_vel_world_mps: obs.base_lin_vel_world_mps,
+            base_ang_vel_world_radps: obs.base_ang_vel_world_radps,
+            q_rad: &obs.q_rad,
+            qd_radps: &obs.qd_radps,
             foot_contacts: &contacts,
             command: &command,
             configured_gravity_mps2: self.params.configured_gravity_mps2,
@@ -486,7 +507,7 @@ impl ClosedLoop {
         let t = self.controller.step(&input);
         self.controller_wall_s += start.elapsed().as_secs_f64();
         let t = t?;
-        let n = q.len();
+        let n = obs.q_rad.len();
         for (what, len) in [
             ("joint targets q_target_rad", t.q_target_rad.len()),
             ("joint targets kp_nm_per_rad", t.kp_nm_per_rad.len()),
