@@ -562,3 +562,152 @@ fn bad_input_is_an_error_not_a_panic() {
         Err(RecordError::DuplicateLinkName { .. })
     ));
 }
+
+/// Rows of one temporal component of one entity: (sim_time in s, the values of
+/// that row), in time order.
+fn component_rows<C: rerun::Component>(
+    path: &Path,
+    entity: &str,
+    component: &str,
+) -> Vec<(f64, Vec<C>)> {
+    let file = std::fs::File::open(path).expect("recording file exists");
+    let decoder = DecoderApp::decode_eager(std::io::BufReader::new(file)).expect("an rrd file");
+    let mut rows = Vec::new();
+    for msg in decoder {
+        let LogMsg::ArrowMsg(store_id, arrow_msg) = msg.expect("decodable message") else {
+            continue;
+        };
+        if store_id.kind() != StoreKind::Recording {
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(&arrow_msg).expect("valid chunk");
+        if chunk.entity_path().to_string() != entity || chunk.is_static() {
+            continue;
+        }
+        let Some(id) = chunk
+            .components_identifiers()
+            .find(|c| c.to_string() == component)
+        else {
+            continue;
+        };
+        let times: Vec<f64> = chunk
+            .iter_component_indices(SIM_TIMELINE.into(), id)
+            .map(|(t, _)| t.as_i64() as f64 * 1e-9)
+            .collect();
+        let values: Vec<Vec<C>> = chunk
+            .iter_component::<C>(id)
+            .map(|batch| batch.to_vec())
+            .collect();
+        assert_eq!(times.len(), values.len(), "{entity} {component}");
+        rows.extend(times.into_iter().zip(values));
+    }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    rows
+}
+
+/// The force arrows of a real run hold the mean of the samples of each control
+/// period (issue 15: they must not strobe): at every control step the tension
+/// arrow's length × its scale equals the mean rope tension of the
+/// `timeseries.csv` samples of the period [previous control step, this one)
+/// (250 Hz samples, 50 Hz control, so five per period; the sample at the
+/// control step itself opens the next period), and the offload-error arrow equals the
+/// mean offload error; neither arrow reaches below the floor; and the held
+/// offload error changes sign less than half as often per second as the raw
+/// samples do.
+#[test]
+fn force_arrows_hold_the_mean_of_each_control_period() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("recording-test-arrows");
+    let _ = std::fs::remove_dir_all(&out);
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+        .args([
+            "run",
+            "scenarios/magnecko-moon-rig-walk.toml",
+            "--duration-s",
+            "2",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs");
+    assert!(status.status.success(), "{status:?}");
+    // the samples: t, rope tension, offload error (F_req − F_v)
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (t_col, tension_col, error_col) =
+        (col("t_s"), col("rope_tension_n"), col("offload_error_n"));
+    let samples: Vec<[f64; 3]> = lines
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            [t_col, tension_col, error_col].map(|c| v[c].parse::<f64>().unwrap())
+        })
+        .collect();
+    let params = RecorderParams::default();
+    let rrd = out.join("recording.rrd");
+    let tension = component_rows::<rerun::components::Vector3D>(
+        &rrd,
+        "/run/forces/tension",
+        "Arrows3D:vectors",
+    );
+    let error = component_rows::<rerun::components::Vector3D>(
+        &rrd,
+        "/run/forces/offload_error",
+        "Arrows3D:vectors",
+    );
+    let error_origins = component_rows::<rerun::components::Position3D>(
+        &rrd,
+        "/run/forces/offload_error",
+        "Arrows3D:origins",
+    );
+    assert!(tension.len() >= 90, "{} control steps", tension.len());
+    assert_eq!(tension.len(), error.len());
+    let mut previous_t = f64::NEG_INFINITY;
+    let mut held_errors = Vec::new();
+    for ((t, tv), (_, ev)) in tension.iter().zip(&error) {
+        let period: Vec<&[f64; 3]> = samples
+            .iter()
+            .filter(|s| s[0] >= previous_t - 1e-9 && s[0] < t - 1e-9)
+            .collect();
+        previous_t = *t;
+        if period.is_empty() {
+            continue;
+        }
+        let n = period.len() as f64;
+        let mean_tension = period.iter().map(|s| s[1]).sum::<f64>() / n;
+        let mean_error = period.iter().map(|s| s[2]).sum::<f64>() / n;
+        let v = tv[0].0.0;
+        let length = (v[0] as f64).hypot(v[1] as f64).hypot(v[2] as f64);
+        assert!(
+            (length * params.tension_arrow_n_per_m - mean_tension).abs() <= 1e-4 * mean_tension,
+            "t = {t}: tension arrow {} N, mean of {n} samples {mean_tension} N",
+            length * params.tension_arrow_n_per_m
+        );
+        // the arrow shows F_v − F_req, the opposite of the CSV's offload error
+        let shown = ev[0].0.0[2] as f64 * params.offload_error_arrow_n_per_m;
+        assert!(
+            (shown + mean_error).abs() <= 1e-4 * mean_error.abs().max(1.0),
+            "t = {t}: offload-error arrow {shown} N, mean of {n} samples {} N",
+            -mean_error
+        );
+        held_errors.push(mean_error);
+    }
+    for ((t, o), (_, v)) in error_origins.iter().zip(&error) {
+        let (z0, dz) = (o[0].0.0[2], v[0].0.0[2]);
+        assert!(
+            z0 >= 0.0 && z0 + dz >= 0.0,
+            "t = {t}: arrow from z = {z0} by {dz}"
+        );
+    }
+    // sign changes per second of simulated time
+    let flips_per_s = |x: &[f64], dt_s: f64| {
+        x.windows(2).filter(|w| w[0] * w[1] < 0.0).count() as f64 / (x.len() as f64 * dt_s)
+    };
+    let raw: Vec<f64> = samples.iter().map(|s| s[2]).collect();
+    let (held_rate, raw_rate) = (flips_per_s(&held_errors, 0.02), flips_per_s(&raw, 0.004));
+    assert!(
+        held_rate < 0.5 * raw_rate,
+        "held offload error changes sign {held_rate}/s, the raw samples {raw_rate}/s"
+    );
+}
