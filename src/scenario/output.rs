@@ -26,7 +26,16 @@ pub struct OutputParams {
     /// that the rope tension's content is resolved (docs/recording.md, "Sample
     /// rate").
     pub sample_rate_hz: Option<f64>,
+    /// Control steps the recorder buffers before it hands them to rerun's
+    /// encoder threads, count (`record::RecorderParams::flush_every_steps`).
+    /// Default 100 (2 s at a 50 Hz control rate): the encoding then runs on
+    /// another core while the simulation goes on, instead of after it
+    /// (docs/recording.md, "Performance"). Range [1, 100000].
+    pub recording_batch_steps: u32,
 }
+
+/// Default of `output.recording_batch_steps`.
+pub const DEFAULT_RECORDING_BATCH_STEPS: u32 = 100;
 
 /// The default sample rate is the lowest rate that divides the physics rate
 /// and is at least this, Hz: four samples per period of the fastest content of
@@ -64,6 +73,7 @@ impl Default for OutputParams {
             record: true,
             timeseries: true,
             sample_rate_hz: None,
+            recording_batch_steps: DEFAULT_RECORDING_BATCH_STEPS,
         }
     }
 }
@@ -77,6 +87,13 @@ impl OutputParams {
     }
 
     pub(crate) fn check(&self, c: &mut Checker, dt_s: f64) {
+        c.closed_int(
+            "output.recording_batch_steps",
+            u64::from(self.recording_batch_steps),
+            1,
+            100_000,
+            "",
+        );
         let Some(rate_hz) = self.sample_rate_hz else {
             return;
         };

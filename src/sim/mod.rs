@@ -287,7 +287,12 @@ pub fn run_scenario(scenario: &Scenario, opts: &RunOptions) -> Result<RunResult,
         }
         None => None,
     };
-    let mut recorder = recording::SimRecorder::open(&opts.record, &sim, duration_s)?;
+    let mut recorder = recording::SimRecorder::open(
+        &opts.record,
+        &sim,
+        duration_s,
+        scenario.output.recording_batch_steps as usize,
+    )?;
 
     let control_dt_s = sim.control_period_s();
     let control_steps = ((duration_s / control_dt_s) - 1e-9).ceil().max(1.0) as u64;

@@ -19,7 +19,8 @@ use super::coupled::{CoupledSim, StepRecord};
 use super::{RecordTarget, SimError};
 use crate::record::{
     CAMERA_TARGET, CAMERA_TARGET_HEIGHT_SHARE, Camera, EventLevel, GantryVisual, Layout, LinkShape,
-    LinkVisual, MESH_EXTENSIONS, MeshVisual, Recorder, RopeFrame, ShapeVisual, StepFrame, series,
+    LinkVisual, MESH_EXTENSIONS, MeshVisual, Recorder, RecorderParams, RopeFrame, ShapeVisual,
+    StepFrame, series,
 };
 use robot::model::{Geometry, Link, RobotModel, VisualGeometry};
 
@@ -60,18 +61,20 @@ pub(crate) struct SimRecorder {
 }
 
 impl SimRecorder {
-    /// Open the recording `target` asks for (none: `Ok(None)`) and log the
-    /// robot's and the gantry's geometry.
+    /// Open the recording `target` asks for (none: `Ok(None)`), sending its
+    /// buffers every `batch_steps` control steps, and log the robot's and the
+    /// gantry's geometry.
     pub(crate) fn open(
         target: &RecordTarget,
         sim: &CoupledSim,
         duration_s: f64,
+        batch_steps: usize,
     ) -> Result<Option<SimRecorder>, SimError> {
         let layout = Layout {
             duration_s: Some(duration_s),
             ..layout(sim)
         };
-        let mut recorder = match target {
+        let recorder = match target {
             RecordTarget::None => return Ok(None),
             RecordTarget::File { path, prefix } => {
                 Recorder::create(path, APPLICATION_ID, prefix, layout)?
@@ -80,6 +83,11 @@ impl SimRecorder {
                 Recorder::with_stream(stream.clone(), prefix)?
             }
         };
+        let recorder = recorder.with_params(RecorderParams {
+            flush_every_steps: batch_steps,
+            ..RecorderParams::default()
+        })?;
+        let mut recorder = recorder;
         let (links, notes) = link_visuals(sim.world().model());
         recorder.log_robot_geometry(&links)?;
         for note in notes {
