@@ -284,6 +284,136 @@ pub fn xy_chart_with_references(
     root.present().map_err(|e| err(e.to_string()))
 }
 
+/// One bar of a tornado chart: an effect's mean with its interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TornadoBar {
+    /// Row label (e.g. the ablated switch).
+    pub label: String,
+    /// The mean, drawn as a bar from 0.
+    pub mean: f64,
+    /// Lower end of the interval (NaN: no interval bar).
+    pub low: f64,
+    /// Upper end of the interval.
+    pub high: f64,
+    /// Resolved effects are drawn in colour, unresolved ones in grey.
+    pub resolved: bool,
+}
+
+/// One panel of a tornado chart: the bars of one quantity, largest first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TornadoPanel {
+    /// Panel title (the quantity).
+    pub title: String,
+    /// x axis title (with the unit).
+    pub x_label: String,
+    /// The bars, top to bottom.
+    pub bars: Vec<TornadoBar>,
+}
+
+/// Height of one tornado panel, pixels.
+const TORNADO_PANEL_PX: u32 = 380;
+
+/// A tornado chart into the PNG `path`: one panel per entry of `panels`
+/// (two columns), each a horizontal bar per row from 0 to its mean, with the
+/// interval as a whisker; resolved bars in colour, unresolved in grey, a
+/// vertical line at zero. A panel without finite values is left blank.
+pub fn tornado_chart(path: &Path, title: &str, panels: &[TornadoPanel]) -> Result<(), PlotError> {
+    let err = draw_err(path);
+    register_font().map_err(&err)?;
+    if panels
+        .iter()
+        .all(|p| p.bars.iter().all(|b| !b.mean.is_finite()))
+    {
+        return Err(PlotError::NoData {
+            path: path.to_owned(),
+            message: "no finite effect to draw".to_owned(),
+        });
+    }
+    let rows = panels.len().div_ceil(2).max(1);
+    let size = (1400, 60 + TORNADO_PANEL_PX * rows as u32);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(title, (FONT, 26))
+        .map_err(|e| err(e.to_string()))?;
+    let areas = root.split_evenly((rows, 2));
+    for (panel, area) in panels.iter().zip(&areas) {
+        let values = panel
+            .bars
+            .iter()
+            .flat_map(|b| [b.mean, b.low, b.high])
+            .chain([0.0]);
+        let Some((x0, x1)) = bounds(values) else {
+            continue;
+        };
+        let n = panel.bars.len().max(1);
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, (FONT, 19))
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(210)
+            .build_cartesian_2d(x0..x1, -0.5..(n as f64 - 0.5))
+            .map_err(|e| err(e.to_string()))?;
+        // row 0 at the top
+        let label_of = |y: &f64| {
+            let i = y.round();
+            if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < n {
+                panel.bars[n - 1 - i as usize].label.clone()
+            } else {
+                String::new()
+            }
+        };
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .x_desc(panel.x_label.as_str())
+            .y_labels(n)
+            .y_label_formatter(&label_of)
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 15))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        for (k, bar) in panel.bars.iter().enumerate() {
+            if !bar.mean.is_finite() {
+                continue;
+            }
+            let y = (n - 1 - k) as f64;
+            let fill = if bar.resolved {
+                color(0).mix(0.8)
+            } else {
+                RGBColor(170, 170, 170).mix(0.8)
+            };
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(0.0, y - 0.32), (bar.mean, y + 0.32)],
+                    fill.filled(),
+                )))
+                .map_err(|e| err(e.to_string()))?;
+            if bar.low.is_finite() && bar.high.is_finite() {
+                let whisker = [
+                    vec![(bar.low, y), (bar.high, y)],
+                    vec![(bar.low, y - 0.18), (bar.low, y + 0.18)],
+                    vec![(bar.high, y - 0.18), (bar.high, y + 0.18)],
+                ];
+                chart
+                    .draw_series(
+                        whisker
+                            .into_iter()
+                            .map(|p| PathElement::new(p, BLACK.stroke_width(2))),
+                    )
+                    .map_err(|e| err(e.to_string()))?;
+            }
+        }
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, -0.5), (0.0, n as f64 - 0.5)],
+                BLACK.stroke_width(1),
+            )))
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
 /// Draw points against text categories on x (one column per category,
 /// points of a column spread a little so that they do not hide each other).
 /// `series` points have the category index as x.

@@ -30,6 +30,8 @@ fn gap_writes_json_markdown_plots_and_one_recording() {
             "1.0",
             "--jobs",
             "2",
+            "--seeds",
+            "2",
             "--out",
         ])
         .arg(&out)
@@ -121,6 +123,126 @@ fn gap_writes_json_markdown_plots_and_one_recording() {
     // Both runs' entity paths are in the one file.
     let text = String::from_utf8_lossy(&rrd);
     assert!(text.contains("ideal") && text.contains("rig"));
+}
+
+/// `gap --seeds 3`: every figure has its mean and interval, an effect whose
+/// interval contains zero gets no share, `gap.md` leads with the resolved
+/// effects and carries the tornado chart, and the runs and wall time are
+/// reported; with one seed nothing is resolved and no share is printed.
+#[test]
+fn gap_over_seeds_gives_intervals_and_no_share_to_what_is_unresolved() {
+    let run = |seeds: &str, name: &str| {
+        let out = temp_dir(name);
+        let output = Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+            .args([
+                "gap",
+                "magnecko-moon-rig-walk",
+                "--duration-s",
+                "0.6",
+                "--jobs",
+                "2",
+                "--no-record",
+                "--seeds",
+                seeds,
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("gap.json")).unwrap()).unwrap();
+        (
+            out,
+            json,
+            String::from_utf8_lossy(&output.stdout).into_owned(),
+        )
+    };
+    let (out, json, stdout) = run("3", "seeds3");
+    assert_eq!(json["seeds"].as_array().unwrap().len(), 3);
+    let ablations = json["ablations"].as_array().unwrap();
+    assert_eq!(
+        json["run_count"].as_u64().unwrap() as usize,
+        3 * (2 + ablations.len())
+    );
+    assert!(
+        json["interval_method"]
+            .as_str()
+            .unwrap()
+            .contains("Student")
+    );
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap()).unwrap();
+    assert_eq!(timing["run_count"], json["run_count"]);
+    assert!(timing["wall_s"].as_f64().unwrap() > 0.0);
+    // the ideal runs of three seeds differ: a noise floor above zero
+    let stats = json["statistics"].as_array().unwrap();
+    let power = stats
+        .iter()
+        .find(|s| s["figure"] == "mean_power_w")
+        .unwrap();
+    assert!(power["noise_floor"].as_f64().unwrap() > 0.0, "{power}");
+    for key in ["ideal", "rig", "gap"] {
+        let e = &power[key];
+        let (lo, m, hi) = (num(e, "low"), num(e, "mean"), num(e, "high"));
+        assert!(lo < m && m < hi, "{key}: {e}");
+        assert_eq!(e["n"], 3);
+    }
+    // no share where the effect or the gap is unresolved
+    let mut unresolved = 0;
+    for a in ablations {
+        for e in a["effects"].as_array().unwrap() {
+            let figure = e["figure"].as_str().unwrap();
+            let gap_resolved = stats.iter().find(|s| s["figure"] == figure).unwrap()["resolved"]
+                .as_bool()
+                .unwrap();
+            let share = &a["share_of_gap"][figure];
+            if !(e["resolved"].as_bool().unwrap() && gap_resolved) {
+                assert!(
+                    share.is_null(),
+                    "{} on {figure}: share {share}",
+                    a["switch"]
+                );
+                unresolved += 1;
+            }
+            if !e["resolved"].as_bool().unwrap() {
+                let (lo, hi) = (num(&e["effect"], "low"), num(&e["effect"], "high"));
+                assert!(
+                    !(lo > 0.0 || hi < 0.0),
+                    "unresolved yet zero outside [{lo}, {hi}]"
+                );
+            }
+        }
+    }
+    assert!(
+        unresolved > 0,
+        "a 0.6 s walk over 3 seeds resolves every effect?"
+    );
+    let md = std::fs::read_to_string(out.join("gap.md")).unwrap();
+    let lead = md
+        .find("## Resolved effects, largest first")
+        .expect("the lead section");
+    assert!(lead < md.find("## Interpretation").unwrap());
+    assert!(md.contains("![effects](tornado.png)") && md.contains("*unresolved*"));
+    assert!(std::fs::metadata(out.join("tornado.png")).unwrap().len() > 5000);
+    assert!(stdout.contains("mean_power_w: ideal ") && stdout.contains(" runs in "));
+    assert!(stdout.contains("ablations:"));
+
+    // one seed: no interval, nothing resolved, no share anywhere
+    let (_, json1, stdout1) = run("1", "seeds1");
+    for a in json1["ablations"].as_array().unwrap() {
+        for (k, v) in a["share_of_gap"].as_object().unwrap() {
+            assert!(v.is_null(), "{} {k}: {v}", a["switch"]);
+        }
+    }
+    assert!(
+        !stdout1.contains(" %)"),
+        "a share printed with one seed:\n{stdout1}"
+    );
 }
 
 #[test]

@@ -270,11 +270,21 @@ fn statics_switches_move_effective_gravity_as_predicted() {
     let (exact, _) = standing_g_eff(&[no_guide, "rig.switches.spring_shortfall=false"]);
     eprintln!("no guide friction: g_eff {on}, shortfall off too {exact}");
     assert!((exact - 1.62).abs() < (on - 1.62).abs() && (exact - 1.62).abs() < 0.1);
-    // Parasitic mass off: no attachment hardware carried, so the same spring
-    // force is a larger share of a lighter robot.
+    // Parasitic mass off: no attachment hardware carried. The spring force
+    // is measured at the attachment with the hardware hanging
+    // (`rig.spring.measured_at = "attachment"`), so the hardware's weight is
+    // in it already: the net ground load stays the same, and the lighter
+    // robot feels more gravity per kilogram.
+    let hardware_kg = scenario.rig.attachment_mass_kg();
+    assert!(hardware_kg > 0.0);
     let (off, _) = standing_g_eff(&[no_guide, "rig.switches.parasitic_mass=false"]);
     eprintln!("parasitic mass: g_eff on {on}, off {off}");
-    assert!(off < on, "parasitic mass off: {off} vs {on}");
+    let (load_on, load_off) = (on * m, off * (m - hardware_kg));
+    assert!(
+        (load_on - load_off).abs() < 0.2,
+        "ground load with the hardware {load_on} N, without {load_off} N"
+    );
+    assert!(off > on, "parasitic mass off: {off} vs {on}");
 
     // Legs lifted ideally (the rope then carries the base's share): the
     // statics stay the same, the legs' gravity torques drop to the target
@@ -305,7 +315,12 @@ fn statics_switches_move_effective_gravity_as_predicted() {
         .skip(1)
         .map(|l| l.mass_kg)
         .sum();
-    let predicted = legs_kg / m * (G_E - 1.62) * (1.0 - 117.2 / required);
+    // F: the pack's pull on the rope, the measured 117.2 N plus the
+    // hardware's weight (measured at the attachment, `sim::build::spring_at_the_rope`)
+    let pull_n =
+        offload_twin::sim::build::spring_at_the_rope(&scenario.rig, G_E).rated_total_force_n();
+    assert!((pull_n - (117.2 + hardware_kg * G_E)).abs() < 1e-9);
+    let predicted = legs_kg / m * (G_E - 1.62) * (1.0 - pull_n / required);
     assert!(
         ((g_on - g_off) - predicted).abs() < 0.05 * predicted,
         "Δg = {} vs {predicted}",

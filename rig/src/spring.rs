@@ -65,6 +65,27 @@ pub struct SpringParams {
     /// Damping of the end stops, N·s/m. Default 200 N·s/m (*assumption*).
     /// Range 0 to 1e6.
     pub end_stop_damping_ns_per_m: f64,
+    /// Where `total_force_n` (or the catalogue force) is measured. Default
+    /// `attachment`: at the robot's attachment with the attachment hardware
+    /// hanging, as a scale under the robot reads it (paper: "measured on a
+    /// scale"), so the hardware's weight is already in the figure and the
+    /// coupled simulation, which adds the hardware as mass, raises the pack's
+    /// force by its weight to keep the net pull as measured. `spring`: the
+    /// force of the pack itself (a catalogue rating), the hardware's weight
+    /// coming off it.
+    pub measured_at: ForceReference,
+}
+
+/// Where a spring pack's force figure is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ForceReference {
+    /// At the robot's attachment with the hardware hanging (a scale reading):
+    /// net upward pull on the robot without the hardware.
+    #[default]
+    Attachment,
+    /// At the spring: the pack's own pull on the rope.
+    Spring,
 }
 
 impl Default for SpringParams {
@@ -83,6 +104,7 @@ impl Default for SpringParams {
             max_extension_m: 1.5,
             end_stop_stiffness_n_per_m: 1.0e5,
             end_stop_damping_ns_per_m: 200.0,
+            measured_at: ForceReference::Attachment,
         }
     }
 }

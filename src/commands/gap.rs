@@ -1,8 +1,11 @@
-//! `offload-twin gap FILE [--out DIR] [--jobs N] [--duration-s S] [--no-ablations] [--no-record] [--set PATH=VALUE]...`:
-//! the sim-to-real gap of a rig scenario (see `docs/gap.md`).
+//! `offload-twin gap FILE [--seeds N] [--out DIR] [--jobs N] [--duration-s S] [--no-ablations] [--no-record] [--no-progress] [--set PATH=VALUE]...`:
+//! the sim-to-real gap of a rig scenario over N seeds (see `docs/gap.md`).
 //!
-//! Writes `DIR/gap.json`, `DIR/gap.md`, overlay plots `DIR/*.png` and both
-//! runs' recordings in `DIR/gap.rrd` (entities `ideal/…` and `rig/…`).
+//! Writes `DIR/gap.json`, `DIR/gap.md`, overlay plots `DIR/*.png`, the
+//! tornado chart `DIR/tornado.png`, `DIR/timing.json` (wall time, runs,
+//! threads) and the first seed's two runs in `DIR/gap.rrd` (entities
+//! `ideal/…` and `rig/…`). Prints each figure's means with their intervals,
+//! which ablations are resolved, the interpretation, and the wall time.
 //!
 //! Exit codes: 0 written, 1 the ideal or rig run failed, 2 bad input.
 
@@ -18,6 +21,10 @@ pub struct GapArgs {
     /// A rig scenario file, or the name of a built-in one
     /// (e.g. `magnecko-moon-rig-walk`).
     pub file: PathBuf,
+    /// Seeds per environment: ideal, rig and every ablation each run with
+    /// `sim.seed`, `sim.seed` + 1, … (at least 1; 2 or more for intervals).
+    #[arg(long, value_name = "N", default_value_t = gap::DEFAULT_SEEDS)]
+    pub seeds: usize,
     /// Output folder (default `runs/gap/<scenario>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -33,6 +40,9 @@ pub struct GapArgs {
     /// Do not write `gap.rrd`.
     #[arg(long = "no-record")]
     pub no_record: bool,
+    /// Draw no progress bar.
+    #[arg(long = "no-progress")]
+    pub no_progress: bool,
     /// Field overrides (applied to the rig scenario, before the ideal one is
     /// derived from it).
     #[command(flatten)]
@@ -72,13 +82,56 @@ pub fn execute(args: &GapArgs) -> anyhow::Result<(PathBuf, String)> {
         record: !args.no_record,
         duration_s: args.duration_s,
         skip_ablations: args.no_ablations,
+        seeds: args.seeds,
+        progress: !args.no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr()),
     };
     let result = gap::run_gap(&envs, &opts)?;
     gap::report::write_all(&result, &out)?;
-    let text = gap::report::interpretation(&result)
-        .into_iter()
-        .map(|l| format!("- {l}"))
-        .collect::<Vec<_>>()
-        .join("\n");
+    let timing = serde_json::json!({
+        "wall_s": result.wall_s,
+        "run_count": result.run_count,
+        "seeds": result.seeds.len(),
+        "jobs": result.jobs,
+        "duration_s": args.duration_s.unwrap_or(scenario.sim.duration_s),
+        "profile": if cfg!(debug_assertions) { "dev" } else { "release" },
+    });
+    let timing_path = out.join("timing.json");
+    std::fs::write(&timing_path, format!("{timing:#}\n"))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", timing_path.display()))?;
+    let mut text = format!(
+        "{} seeds ({}), intervals: {}\n\nfigures (mean [95 % interval]):\n",
+        result.seeds.len(),
+        result
+            .seeds
+            .iter()
+            .map(u64::to_string)
+            .collect::<Vec<_>>()
+            .join(", "),
+        gap::stats::METHOD
+    );
+    for l in gap::report::figure_lines(&result) {
+        text.push_str(&format!("- {l}\n"));
+    }
+    if !result.ablations.is_empty() {
+        text.push_str("\nablations:\n");
+        for l in gap::report::ablation_lines(&result) {
+            text.push_str(&format!("- {l}\n"));
+        }
+    }
+    text.push_str("\ninterpretation:\n");
+    for l in gap::report::interpretation(&result) {
+        text.push_str(&format!("- {l}\n"));
+    }
+    text.push_str(&format!(
+        "\ntiming: {} runs in {:.2} s wall on {} threads ({} profile)",
+        result.run_count,
+        result.wall_s,
+        result.jobs,
+        if cfg!(debug_assertions) {
+            "dev"
+        } else {
+            "release"
+        }
+    ));
     Ok((out, text))
 }

@@ -158,7 +158,9 @@ figures! {
     RequiredOffloadN = "required_offload_n", "N", Summary, Neither,
         "offload that gives the target gravity", |r| r.summary().required_offload_n;
     EffectiveGravityMps2 = "effective_gravity_mps2", "m/s²", Summary, Neither,
-        "mean ground load / rigged mass", |r| r.summary().effective_gravity_mps2;
+        "effective gravity per gravitational mass: mean ground load / rigged mass", |r| r.summary().effective_gravity_mps2;
+    EffectiveGravityInertialMps2 = "effective_gravity_inertial_mps2", "m/s²", Summary, Neither,
+        "effective gravity per inertial mass: mean ground load / (rigged mass + the offload's parasitic mass on the rig; docs/calibration.md)", |r| r.effective_gravity_inertial_mps2();
     TargetGravityMps2 = "target_gravity_mps2", "m/s²", Summary, Neither,
         "gravity the run stands for", |r| r.summary().target_gravity_mps2;
     RiggedMassKg = "rigged_mass_kg", "kg", Summary, Neither,
@@ -415,6 +417,27 @@ impl<'a> Run<'a> {
     /// The run's summary.
     pub fn summary(&self) -> &Summary {
         &self.result.summary
+    }
+
+    /// Mean ground load over the inertial mass the robot accelerates
+    /// vertically: the rigged mass plus, on the rig with `parasitic_mass` on,
+    /// the offload's effective mass along the rope (the coils and drums, or
+    /// the counterweight's m + I/r²), which weighs nothing on the ground
+    /// (docs/calibration.md, "per inertial mass"). In mode ideal it is the
+    /// gravity per gravitational mass.
+    fn effective_gravity_inertial_mps2(&self) -> f64 {
+        let s = self.summary();
+        let rig = &self.scenario.rig;
+        let parasitic_kg = if self.scenario.environment.has_rig() && rig.switches.parasitic_mass {
+            match rig.offload {
+                rig::params::OffloadKind::Springs => rig.spring.effective_mass_kg,
+                rig::params::OffloadKind::Counterweight => rig.counterweight.effective_mass_kg(),
+                _ => 0.0,
+            }
+        } else {
+            0.0
+        };
+        s.effective_gravity_mps2 * s.rigged_mass_kg / (s.rigged_mass_kg + parasitic_kg)
     }
 
     /// Mean and standard deviation of a base-pose quantity over the control

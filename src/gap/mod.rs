@@ -12,12 +12,15 @@
 //! Usage and the meaning of each figure: `docs/gap.md`.
 
 pub mod report;
+pub mod stats;
 
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use rayon::prelude::*;
 use thiserror::Error;
 
+use self::stats::{Estimate, Unresolved};
 use crate::calibrate::plan::SimModel;
 use crate::figures::{Figure, Figures};
 use crate::scenario::{Environment, Scenario};
@@ -154,6 +157,9 @@ pub fn environments(scenario: &Scenario) -> Result<Environments, GapError> {
     })
 }
 
+/// Default number of seeds `gap` runs each environment with.
+pub const DEFAULT_SEEDS: usize = 8;
+
 /// How to run a gap study.
 #[derive(Debug, Clone)]
 pub struct GapOptions {
@@ -161,12 +167,18 @@ pub struct GapOptions {
     pub out_dir: PathBuf,
     /// Runs at the same time, at least 1.
     pub jobs: usize,
-    /// Write the shared recording `gap.rrd`.
+    /// Write the shared recording `gap.rrd` (the first seed's ideal and rig
+    /// runs).
     pub record: bool,
     /// Run length, s, instead of the scenario's.
     pub duration_s: Option<f64>,
     /// Skip the ablations (ideal and rig only).
     pub skip_ablations: bool,
+    /// Seeds per environment, at least 1: `sim.seed`, `sim.seed` + 1, …
+    /// (every environment runs the same seeds, so that differences pair).
+    pub seeds: usize,
+    /// Draw a progress bar on stderr.
+    pub progress: bool,
 }
 
 /// One run of the study and its figures.
@@ -177,7 +189,8 @@ pub struct RunFigures {
     /// Set when the run stopped early (blow-up): the figures are of the run
     /// up to then.
     pub error: Option<String>,
-    /// The run itself (series, model).
+    /// The run itself (series, model); kept for the first seed of the ideal
+    /// and the rig run only (the plots), `None` otherwise.
     pub result: Option<RunResult>,
 }
 
@@ -186,6 +199,67 @@ impl RunFigures {
     pub fn get(&self, figure: Figure) -> f64 {
         self.figures.map_or(f64::NAN, |f| f.get(figure))
     }
+
+    /// A run that failed outright with `error`.
+    fn failed(error: String) -> Self {
+        RunFigures {
+            figures: None,
+            error: Some(error),
+            result: None,
+        }
+    }
+}
+
+/// One environment over every seed: one entry per seed, in seed order.
+#[derive(Debug, Clone)]
+pub struct Replicates {
+    /// The runs (the first with its `result` where kept).
+    pub runs: Vec<RunFigures>,
+}
+
+impl Replicates {
+    /// `figure` of every seed, NaN for a run without figures.
+    pub fn values(&self, figure: Figure) -> Vec<f64> {
+        self.runs.iter().map(|r| r.get(figure)).collect()
+    }
+
+    /// The first seed's run.
+    pub fn first(&self) -> &RunFigures {
+        &self.runs[0]
+    }
+}
+
+/// The statistics of one figure over the seeds.
+#[derive(Debug, Clone, Copy)]
+pub struct FigureStats {
+    /// Which figure.
+    pub figure: Figure,
+    /// Mean over the ideal runs with its interval.
+    pub ideal: Estimate,
+    /// Mean over the rig runs with its interval.
+    pub rig: Estimate,
+    /// rig − ideal, paired per seed.
+    pub gap: Estimate,
+    /// The noise floor: the standard deviation of the figure between ideal
+    /// runs of different seeds (how far one single run lies from another's
+    /// mean, typically); NaN below two seeds.
+    pub noise_floor: f64,
+    /// Why the gap is not resolved, `None` when it is.
+    pub unresolved: Option<Unresolved>,
+}
+
+/// One ablation's effect on one figure over the seeds.
+#[derive(Debug, Clone, Copy)]
+pub struct EffectStats {
+    /// Which figure.
+    pub figure: Figure,
+    /// rig − rig without the imperfection, paired per seed.
+    pub effect: Estimate,
+    /// Why the effect is not resolved, `None` when it is.
+    pub unresolved: Option<Unresolved>,
+    /// effect / gap (means), only where both the effect and the gap are
+    /// resolved; NaN otherwise.
+    pub share: f64,
 }
 
 /// One ablation: the rig with `switch` off.
@@ -195,14 +269,27 @@ pub struct Ablation {
     pub switch: String,
     /// What it stands for.
     pub label: String,
-    /// The rig run with that imperfection off.
+    /// The rig run with that imperfection off, first seed.
     pub rig: RunFigures,
-    /// Its part of the gap, per figure: rig − this run (how much the figure
-    /// moves because of the imperfection); `None` when the run failed.
+    /// Every seed's run with that imperfection off.
+    pub runs: Replicates,
+    /// Its part of the gap, per figure, mean over the seeds: rig − this run
+    /// (how much the figure moves because of the imperfection); `None` when
+    /// every seed's run failed.
     pub effect: Option<Figures>,
-    /// `effect / (rig − ideal)` per figure: the share of the gap that this
-    /// imperfection explains (NaN where the gap is zero or not a number).
+    /// The mean share of the gap that this imperfection explains, only where
+    /// effect and gap are resolved (NaN elsewhere: no share for what the
+    /// seeds cannot tell from noise).
     pub share_of_gap: Option<Figures>,
+    /// The effect's statistics per figure, in [`crate::figures::FIGURES`] order.
+    pub stats: Vec<EffectStats>,
+}
+
+impl Ablation {
+    /// The statistics of `figure`.
+    pub fn stats_of(&self, figure: Figure) -> Option<&EffectStats> {
+        self.stats.iter().find(|s| s.figure == figure)
+    }
 }
 
 /// Everything `gap` found.
@@ -212,14 +299,35 @@ pub struct GapResult {
     pub scenario: String,
     /// The gravity the rig stands for, m/s².
     pub target_gravity_mps2: f64,
-    /// (a) the ideal target-gravity run.
+    /// The seeds every environment ran with, in order.
+    pub seeds: Vec<u64>,
+    /// (a) the ideal target-gravity run, first seed.
     pub ideal: RunFigures,
-    /// (b) the rig run.
+    /// (b) the rig run, first seed.
     pub rig: RunFigures,
-    /// rig − ideal, per figure.
+    /// Every seed's ideal run.
+    pub ideal_runs: Replicates,
+    /// Every seed's rig run.
+    pub rig_runs: Replicates,
+    /// rig − ideal, per figure, mean of the paired differences over seeds.
     pub difference: Figures,
+    /// The statistics per figure, in [`crate::figures::FIGURES`] order.
+    pub stats: Vec<FigureStats>,
     /// One per imperfection, then `all_off`.
     pub ablations: Vec<Ablation>,
+    /// Simulations run.
+    pub run_count: usize,
+    /// Wall time of all the runs, s.
+    pub wall_s: f64,
+    /// Worker threads used.
+    pub jobs: usize,
+}
+
+impl GapResult {
+    /// The statistics of `figure`.
+    pub fn stats_of(&self, figure: Figure) -> Option<&FigureStats> {
+        self.stats.iter().find(|s| s.figure == figure)
+    }
 }
 
 /// Run one scenario and reduce it to figures; a blow-up keeps its partial
@@ -244,10 +352,34 @@ fn run_one(scenario: &Scenario, opts: &RunOptions) -> Result<RunFigures, SimErro
     }
 }
 
-/// Run the study: ideal, rig and the ablations, `opts.jobs` at a time; the
-/// ideal and the rig run are recorded into one `gap.rrd` under
-/// [`IDEAL_PREFIX`] and [`RIG_PREFIX`].
+/// Run `scenario` with `sim.seed = seed` and reduce it to its figures (a
+/// blow-up keeps its partial run's figures with the error): the one run of
+/// one seed that `gap` repeats, for any command that needs replicates.
+pub fn run_seed(scenario: &Scenario, seed: u64, opts: &RunOptions) -> Result<RunFigures, SimError> {
+    let mut s = scenario.clone();
+    s.sim.seed = seed;
+    run_one(&s, opts)
+}
+
+/// The seeds of a study of `count` seeds starting at the scenario's own.
+pub fn seed_list(scenario: &Scenario, count: usize) -> Vec<u64> {
+    (0..count as u64)
+        .map(|i| scenario.sim.seed.wrapping_add(i))
+        .collect()
+}
+
+/// Run the study: ideal, rig and the ablations, each over the same seeds,
+/// `opts.jobs` at a time; the first seed's ideal and rig run are recorded
+/// into one `gap.rrd` under [`IDEAL_PREFIX`] and [`RIG_PREFIX`].
 pub fn run_gap(envs: &Environments, opts: &GapOptions) -> Result<GapResult, GapError> {
+    if opts.seeds == 0 {
+        return Err(GapError::Scenario {
+            scenario: envs.rig.name.clone(),
+            message: "--seeds 0: the gap needs at least one seed (allowed range [1, …]; \
+                      2 or more for intervals)"
+                .to_owned(),
+        });
+    }
     std::fs::create_dir_all(&opts.out_dir).map_err(|e| GapError::Output {
         path: opts.out_dir.clone(),
         message: e.to_string(),
@@ -279,18 +411,35 @@ pub fn run_gap(envs: &Environments, opts: &GapOptions) -> Result<GapResult, GapE
         duration_s: opts.duration_s,
         ..RunOptions::default()
     };
-    let mut jobs: Vec<(String, &Scenario, RunOptions)> = vec![
-        (
-            IDEAL_PREFIX.to_owned(),
-            &envs.ideal,
-            run_opts(Some(IDEAL_PREFIX)),
-        ),
-        (RIG_PREFIX.to_owned(), &envs.rig, run_opts(Some(RIG_PREFIX))),
-    ];
+    let mut envs_list: Vec<(&str, &Scenario)> =
+        vec![(IDEAL_PREFIX, &envs.ideal), (RIG_PREFIX, &envs.rig)];
     if !opts.skip_ablations {
         for (name, _, s) in &envs.ablations {
-            jobs.push((name.clone(), s, run_opts(None)));
+            envs_list.push((name.as_str(), s));
         }
+    }
+    let seeds = seed_list(&envs.rig, opts.seeds);
+    // (environment, seed index, options): the first seed of ideal and rig
+    // recorded and kept whole, every other run reduced to its figures
+    let mut jobs: Vec<(usize, usize, RunOptions)> = Vec::new();
+    for (e, (name, _)) in envs_list.iter().enumerate() {
+        for i in 0..seeds.len() {
+            let kept = e < 2 && i == 0;
+            jobs.push((e, i, run_opts(kept.then_some(*name))));
+        }
+    }
+    let bar = if opts.progress {
+        indicatif::ProgressBar::with_draw_target(
+            Some(jobs.len() as u64),
+            indicatif::ProgressDrawTarget::stderr(),
+        )
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "gap [{elapsed_precise}] {wide_bar} {pos}/{len} runs, eta {eta}",
+    ) {
+        bar.set_style(style);
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
@@ -299,12 +448,25 @@ pub fn run_gap(envs: &Environments, opts: &GapOptions) -> Result<GapResult, GapE
             path: opts.out_dir.clone(),
             message: format!("cannot start worker threads: {e}"),
         })?;
-    let mut outcomes: Vec<Result<RunFigures, SimError>> = pool.install(|| {
+    let start = Instant::now();
+    let outcomes: Vec<Result<RunFigures, SimError>> = pool.install(|| {
         jobs.par_iter()
             .with_max_len(1)
-            .map(|(_, s, o)| run_one(s, o))
+            .map(|(e, i, o)| {
+                let out = run_seed(envs_list[*e].1, seeds[*i], o).map(|mut r| {
+                    if *e >= 2 || *i > 0 {
+                        r.result = None; // figures only: 8 seeds × 10 runs of series add up
+                    }
+                    r
+                });
+                bar.inc(1);
+                out
+            })
             .collect()
     });
+    let wall_s = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let run_count = jobs.len();
     drop(jobs);
     if let Some(stream) = stream {
         stream.flush_blocking().map_err(|e| GapError::Output {
@@ -312,61 +474,118 @@ pub fn run_gap(envs: &Environments, opts: &GapOptions) -> Result<GapResult, GapE
             message: e.to_string(),
         })?;
     }
-    let ablation_outcomes = outcomes.split_off(2);
-    let mut main = outcomes.into_iter();
-    let mut take = |which: &'static str| -> Result<RunFigures, GapError> {
-        match main.next() {
-            Some(Ok(figures)) => Ok(figures),
-            Some(Err(source)) => Err(GapError::Run { which, source }),
-            None => Err(GapError::Output {
+    let n = seeds.len();
+    let mut per_env: Vec<Vec<Result<RunFigures, SimError>>> = Vec::new();
+    let mut outcomes = outcomes.into_iter();
+    for _ in 0..envs_list.len() {
+        per_env.push(outcomes.by_ref().take(n).collect());
+    }
+    let mut per_env = per_env.into_iter();
+    let mut take = |which: &'static str| -> Result<Replicates, GapError> {
+        let runs = per_env.next().unwrap_or_default();
+        let mut out = Vec::with_capacity(n);
+        for (i, run) in runs.into_iter().enumerate() {
+            match run {
+                Ok(r) => out.push(r),
+                // the first seed fails outright: the study has no run to show
+                Err(source) if i == 0 => return Err(GapError::Run { which, source }),
+                Err(e) => out.push(RunFigures::failed(e.to_string())),
+            }
+        }
+        if out.is_empty() {
+            return Err(GapError::Output {
                 path: opts.out_dir.clone(),
                 message: format!("the {which} run did not report"),
-            }),
+            });
         }
+        Ok(Replicates { runs: out })
     };
-    let ideal = take("ideal")?;
-    let rig = take("rig")?;
-    let (Some(ideal_figures), Some(rig_figures)) = (ideal.figures, rig.figures) else {
+    let ideal_runs = take("ideal")?;
+    let rig_runs = take("rig")?;
+    if ideal_runs.first().figures.is_none() || rig_runs.first().figures.is_none() {
         return Err(GapError::Output {
             path: opts.out_dir.clone(),
             message: "the ideal or the rig run reported no figures".to_owned(),
         });
-    };
-    let difference = ideal_figures.to(&rig_figures);
+    }
+    let mut difference = Figures::nan();
+    let stats: Vec<FigureStats> = crate::figures::FIGURES
+        .iter()
+        .map(|spec| {
+            let f = spec.figure;
+            let (a, b) = (ideal_runs.values(f), rig_runs.values(f));
+            let ideal = Estimate::of(&a);
+            let gap = Estimate::paired(&a, &b);
+            difference.set(f, gap.mean);
+            FigureStats {
+                figure: f,
+                ideal,
+                rig: Estimate::of(&b),
+                gap,
+                noise_floor: ideal.sd,
+                unresolved: stats::gap_resolution(&gap, ideal.sd),
+            }
+        })
+        .collect();
     let ablations = envs
         .ablations
         .iter()
-        .zip(ablation_outcomes)
-        .map(|((switch, label, _), outcome)| {
-            let figures = outcome.unwrap_or_else(|e| RunFigures {
-                figures: None,
-                error: Some(e.to_string()),
-                result: None,
-            });
-            let effect = figures.figures.map(|f| f.to(&rig_figures));
-            let share_of_gap = effect.map(|effect| {
-                let mut out = Figures::nan();
-                for (figure, e) in effect.iter() {
-                    out.set(figure, share(e, difference.get(figure)));
-                }
-                out
-            });
+        .zip(per_env)
+        .map(|((switch, label, _), outcomes)| {
+            let runs = Replicates {
+                runs: outcomes
+                    .into_iter()
+                    .map(|o| o.unwrap_or_else(|e| RunFigures::failed(e.to_string())))
+                    .collect(),
+            };
+            let any = runs.runs.iter().any(|r| r.figures.is_some());
+            let mut effect = Figures::nan();
+            let mut share_of_gap = Figures::nan();
+            let effect_stats: Vec<EffectStats> = stats
+                .iter()
+                .map(|g| {
+                    let e = Estimate::paired(&runs.values(g.figure), &rig_runs.values(g.figure));
+                    let unresolved = stats::effect_resolution(&e);
+                    let share_value = if unresolved.is_none() && g.unresolved.is_none() {
+                        share(e.mean, g.gap.mean)
+                    } else {
+                        f64::NAN
+                    };
+                    effect.set(g.figure, e.mean);
+                    share_of_gap.set(g.figure, share_value);
+                    EffectStats {
+                        figure: g.figure,
+                        effect: e,
+                        unresolved,
+                        share: share_value,
+                    }
+                })
+                .collect();
             Ablation {
                 switch: switch.clone(),
                 label: label.clone(),
-                rig: figures,
-                effect,
-                share_of_gap,
+                rig: runs.first().clone(),
+                runs,
+                effect: any.then_some(effect),
+                share_of_gap: any.then_some(share_of_gap),
+                stats: effect_stats,
             }
         })
         .collect();
     Ok(GapResult {
         scenario: envs.rig.name.clone(),
         target_gravity_mps2: envs.rig.environment.target_gravity_mps2(),
-        ideal,
-        rig,
+        seeds,
+        ideal: ideal_runs.first().clone(),
+        rig: rig_runs.first().clone(),
+        ideal_runs,
+        rig_runs,
         difference,
+        stats,
         ablations,
+        run_count,
+        wall_s,
+        jobs: opts.jobs.max(1),
     })
 }
 

@@ -5,9 +5,12 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::{GapError, GapResult, RunFigures};
+use super::stats::{self, Estimate, Unresolved};
+use super::{GapError, GapResult, Replicates, RunFigures};
 use crate::figures::{FIGURES, Figure, Figures};
-use crate::plot::{Reference, Series, Style, xy_chart_with_references};
+use crate::plot::{
+    Reference, Series, Style, TornadoBar, TornadoPanel, tornado_chart, xy_chart_with_references,
+};
 use crate::sim::StepRecord;
 
 /// JSON file name.
@@ -45,28 +48,83 @@ fn json_figures(f: Option<&Figures>) -> serde_json::Value {
     )
 }
 
-fn json_run(run: &RunFigures) -> serde_json::Value {
-    let mut v = json_figures(run.figures.as_ref());
-    if let (serde_json::Value::Object(map), Some(e)) = (&mut v, &run.error) {
-        map.insert("error".to_owned(), serde_json::Value::String(e.clone()));
-    }
-    v
+fn json_estimate(e: &Estimate) -> serde_json::Value {
+    let num = |x: f64| {
+        serde_json::Number::from_f64(x)
+            .map(serde_json::Value::Number)
+            .unwrap_or(serde_json::Value::Null)
+    };
+    serde_json::json!({
+        "mean": num(e.mean), "low": num(e.low), "high": num(e.high), "sd": num(e.sd), "n": e.n,
+    })
 }
 
-/// The `gap.json` document.
+fn json_reason(u: Option<Unresolved>) -> serde_json::Value {
+    u.map_or(serde_json::Value::Null, |u| {
+        serde_json::to_value(u).unwrap_or(serde_json::Value::Null)
+    })
+}
+
+/// The mean of every figure over the seeds' runs.
+pub fn means(runs: &Replicates) -> Figures {
+    let mut out = Figures::nan();
+    for spec in FIGURES {
+        out.set(spec.figure, Estimate::of(&runs.values(spec.figure)).mean);
+    }
+    out
+}
+
+/// The `gap.json` document. `ideal`, `rig` and each ablation's `rig` are
+/// means over the seeds; `difference` and `effect` the means of the paired
+/// differences; `statistics` and each ablation's `effects` carry the
+/// intervals ([`stats::METHOD`]).
 pub fn json(result: &GapResult) -> serde_json::Value {
+    let errors = |runs: &Replicates| -> Vec<serde_json::Value> {
+        runs.runs
+            .iter()
+            .zip(&result.seeds)
+            .filter_map(|(r, seed)| {
+                r.error
+                    .as_ref()
+                    .map(|e| serde_json::json!({ "seed": seed, "error": e }))
+            })
+            .collect()
+    };
     serde_json::json!({
         "scenario": result.scenario,
         "target_gravity_mps2": result.target_gravity_mps2,
-        "ideal": json_run(&result.ideal),
-        "rig": json_run(&result.rig),
+        "seeds": result.seeds,
+        "interval_method": stats::METHOD,
+        "run_count": result.run_count,
+        "wall_s": result.wall_s,
+        "jobs": result.jobs,
+        "ideal": json_figures(Some(&means(&result.ideal_runs))),
+        "rig": json_figures(Some(&means(&result.rig_runs))),
         "difference": json_figures(Some(&result.difference)),
+        "errors": { "ideal": errors(&result.ideal_runs), "rig": errors(&result.rig_runs) },
+        "statistics": result.stats.iter().map(|s| serde_json::json!({
+            "figure": s.figure.name(),
+            "ideal": json_estimate(&s.ideal),
+            "rig": json_estimate(&s.rig),
+            "gap": json_estimate(&s.gap),
+            "noise_floor": serde_json::Number::from_f64(s.noise_floor)
+                .map_or(serde_json::Value::Null, serde_json::Value::Number),
+            "resolved": s.unresolved.is_none(),
+            "unresolved_because": json_reason(s.unresolved),
+        })).collect::<Vec<_>>(),
         "ablations": result.ablations.iter().map(|a| serde_json::json!({
             "switch": a.switch,
             "label": a.label,
-            "rig": json_run(&a.rig),
+            "rig": json_figures(Some(&means(&a.runs))),
             "effect": json_figures(a.effect.as_ref()),
             "share_of_gap": json_figures(a.share_of_gap.as_ref()),
+            "errors": errors(&a.runs),
+            "effects": a.stats.iter().map(|e| serde_json::json!({
+                "figure": e.figure.name(),
+                "effect": json_estimate(&e.effect),
+                "resolved": e.unresolved.is_none(),
+                "unresolved_because": json_reason(e.unresolved),
+            })).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
         "metrics": FIGURES.iter().map(|s| serde_json::json!({
             "name": s.name, "doc": s.doc,
@@ -93,9 +151,111 @@ pub fn fmt_num(x: f64) -> String {
     format!("{x:.decimals$}")
 }
 
+/// An estimate for a table: `mean [low, high]`.
+fn est(e: &Estimate) -> String {
+    if e.low.is_finite() {
+        format!(
+            "{} [{}, {}]",
+            fmt_num(e.mean),
+            fmt_num(e.low),
+            fmt_num(e.high)
+        )
+    } else {
+        fmt_num(e.mean)
+    }
+}
+
+/// A resolved ablation effect, for the ranking.
+#[derive(Debug, Clone)]
+pub struct RankedEffect {
+    /// The ablation's label.
+    pub label: String,
+    /// The switch.
+    pub switch: String,
+    /// The figure.
+    pub figure: Figure,
+    /// The effect.
+    pub effect: Estimate,
+    /// |mean| / noise floor (NaN where the floor is 0 or unknown).
+    pub size_in_floors: f64,
+    /// Share of the gap (NaN when the gap is unresolved).
+    pub share: f64,
+}
+
+/// The resolved effects of the imperfections (not `all_off`) on the
+/// [`ATTRIBUTED`] figures, largest first by their size in noise floors
+/// (mean effect / the spread of single ideal runs), those without a floor
+/// last.
+pub fn ranked_effects(result: &GapResult) -> Vec<RankedEffect> {
+    let mut out = Vec::new();
+    for a in result
+        .ablations
+        .iter()
+        .filter(|a| a.switch != super::ALL_OFF)
+    {
+        for k in ATTRIBUTED {
+            let (Some(e), Some(g)) = (a.stats_of(*k), result.stats_of(*k)) else {
+                continue;
+            };
+            if e.unresolved.is_some() {
+                continue;
+            }
+            let floor = g.noise_floor;
+            out.push(RankedEffect {
+                label: a.label.clone(),
+                switch: a.switch.clone(),
+                figure: *k,
+                effect: e.effect,
+                size_in_floors: if floor > 0.0 {
+                    e.effect.mean.abs() / floor
+                } else {
+                    f64::NAN
+                },
+                share: e.share,
+            });
+        }
+    }
+    out.sort_by(|a, b| {
+        let key = |r: &RankedEffect| {
+            if r.size_in_floors.is_finite() {
+                r.size_in_floors
+            } else {
+                -1.0
+            }
+        };
+        key(b).total_cmp(&key(a))
+    });
+    out
+}
+
+/// One line of a ranked effect.
+fn ranked_line(r: &RankedEffect) -> String {
+    let share = if r.share.is_finite() {
+        format!(", {:.0} % of the gap", 100.0 * r.share)
+    } else {
+        ", the gap itself unresolved: no share".to_owned()
+    };
+    let size = if r.size_in_floors.is_finite() {
+        format!(" ({:.1} × the noise floor{share})", r.size_in_floors)
+    } else {
+        format!(" (no noise floor{share})")
+    };
+    format!(
+        "{} (`{}`) moves `{}` by {}{size}",
+        r.label,
+        r.switch,
+        r.figure.name(),
+        est(&r.effect)
+    )
+}
+
+/// The PNG of the effects with their intervals.
+pub const TORNADO_PNG: &str = "tornado.png";
+
 /// The `gap.md` text.
 pub fn markdown(result: &GapResult) -> String {
     let mut md = String::new();
+    let n = result.seeds.len();
     let _ = writeln!(
         md,
         "# Sim-to-real gap of `{}` (target gravity {} m/s²)\n",
@@ -106,36 +266,86 @@ pub fn markdown(result: &GapResult) -> String {
         md,
         "(a) **ideal**: the target gravity on every link, no rig, with the scenario's \
          simulation-side compensation, as the policy was trained. (b) **rig**: the rig twin. \
-         Same controller, command schedule and seed. Difference = rig − ideal.\n"
+         Same controller and command schedule; every environment ran the same {n} seeds \
+         ({}), {} runs in {:.1} s on {} threads. Numbers are means over the seeds with \
+         their 95 % interval in brackets ({}); gap = rig − ideal.\n",
+        seed_range(&result.seeds),
+        result.run_count,
+        result.wall_s,
+        result.jobs,
+        stats::METHOD
     );
-    for (which, run) in [("ideal", &result.ideal), ("rig", &result.rig)] {
-        if let Some(e) = &run.error {
-            let _ = writeln!(md, "**The {which} run stopped early**: {e}\n");
+    for (which, runs) in [("ideal", &result.ideal_runs), ("rig", &result.rig_runs)] {
+        for (run, seed) in runs.runs.iter().zip(&result.seeds) {
+            if let Some(e) = &run.error {
+                let _ = writeln!(
+                    md,
+                    "**The {which} run of seed {seed} stopped early**: {e}\n"
+                );
+            }
         }
+    }
+    if !result.ablations.is_empty() {
+        md.push_str("## Resolved effects, largest first\n\n");
+        let ranked = ranked_effects(result);
+        if ranked.is_empty() {
+            let _ = writeln!(
+                md,
+                "No imperfection has a resolved effect on {}: with {n} seeds every \
+                 interval contains zero. More seeds (`--seeds`) narrow the intervals as 1/√N.\n",
+                names(ATTRIBUTED)
+            );
+        } else {
+            for r in &ranked {
+                let _ = writeln!(md, "- {}", ranked_line(r));
+            }
+            md.push('\n');
+        }
+        let _ = writeln!(
+            md,
+            "Size is the mean effect over the noise floor (the spread between ideal runs of \
+             different seeds). Effects whose interval contains zero are not listed: the seeds \
+             cannot tell them from noise (table below). ![effects]({TORNADO_PNG})\n"
+        );
     }
     md.push_str("## Interpretation\n\n");
     for line in interpretation(result) {
         let _ = writeln!(md, "- {line}");
     }
-    md.push_str("\n## Every figure\n\n| metric | ideal | rig | difference | what |\n| --- | ---: | ---: | ---: | --- |\n");
-    for s in FIGURES {
-        let (a, b) = (result.ideal.get(s.figure), result.rig.get(s.figure));
+    md.push_str(
+        "\n## Every figure\n\nThe noise floor is the standard deviation of the figure between \
+         ideal runs of different seeds. A gap is resolved when its interval excludes zero and \
+         it is at least the noise floor.\n\n\
+         | metric | ideal | rig | gap (rig − ideal) | noise floor | gap resolved? | what |\n\
+         | --- | ---: | ---: | ---: | ---: | --- | --- |\n",
+    );
+    for s in &result.stats {
+        let verdict = if !s.ideal.mean.is_finite() {
+            "rig only".to_owned()
+        } else {
+            s.unresolved
+                .map_or("yes".to_owned(), |u| format!("no: {}", u.words()))
+        };
         let _ = writeln!(
             md,
-            "| `{}` | {} | {} | {} | {} |",
-            s.name,
-            fmt_num(a),
-            fmt_num(b),
-            fmt_num(result.difference.get(s.figure)),
-            s.doc.replace('|', "\\|")
+            "| `{}` | {} | {} | {} | {} | {} | {} |",
+            s.figure.name(),
+            est(&s.ideal),
+            est(&s.rig),
+            est(&s.gap),
+            fmt_num(s.noise_floor),
+            verdict,
+            s.figure.spec().doc.replace('|', "\\|")
         );
     }
     if !result.ablations.is_empty() {
         md.push_str(
-            "\n## Attribution\n\nEach row is the rig run with one imperfection switched off. \
-             A cell is that imperfection's effect on the figure (rig − rig without it) and, \
-             in brackets, its share of the gap (rig − ideal). Shares need not add up to 100 %: \
-             the effects interact.\n\n",
+            "\n## Attribution\n\nEach row is the rig run with one imperfection switched off, \
+             over the same seeds. A cell is that imperfection's effect on the figure (rig − rig \
+             without it, paired per seed) with its 95 % interval and, where both the effect and \
+             the gap are resolved, its share of the gap in parentheses. *Unresolved* marks an \
+             effect whose interval contains zero: it may be zero, and it gets no share. Shares \
+             need not add up to 100 %: the effects interact.\n\n",
         );
         let _ = write!(md, "| switched off |");
         for k in ATTRIBUTED {
@@ -148,23 +358,38 @@ pub fn markdown(result: &GapResult) -> String {
         md.push('\n');
         let _ = write!(md, "| *gap (rig − ideal)* |");
         for k in ATTRIBUTED {
-            let _ = write!(md, " {} |", fmt_num(result.difference.get(*k)));
+            let cell = result
+                .stats_of(*k)
+                .map_or("–".to_owned(), |g| match g.unresolved {
+                    None => est(&g.gap),
+                    Some(_) => format!("{} *unresolved*", est(&g.gap)),
+                });
+            let _ = write!(md, " {cell} |");
         }
         md.push('\n');
         for a in &result.ablations {
             let _ = write!(md, "| {} (`{}`) |", a.label, a.switch);
             for k in ATTRIBUTED {
-                let e = a.effect.map_or(f64::NAN, |f| f.get(*k));
-                let share = a.share_of_gap.map_or(f64::NAN, |f| f.get(*k));
-                if share.is_finite() {
-                    let _ = write!(md, " {} ({:.0} %) |", fmt_num(e), 100.0 * share);
-                } else {
-                    let _ = write!(md, " {} |", fmt_num(e));
-                }
+                let cell = a.stats_of(*k).map_or("–".to_owned(), |e| {
+                    match (e.unresolved, e.share.is_finite()) {
+                        (Some(_), _) => format!("{} *unresolved*", est(&e.effect)),
+                        (None, true) => {
+                            format!("{} ({:.0} %)", est(&e.effect), 100.0 * e.share)
+                        }
+                        (None, false) => est(&e.effect),
+                    }
+                });
+                let _ = write!(md, " {cell} |");
             }
             md.push('\n');
-            if let Some(e) = &a.rig.error {
-                let _ = writeln!(md, "|  ↳ run stopped early: {} |", e.replace('|', "/"));
+            for (run, seed) in a.runs.runs.iter().zip(&result.seeds) {
+                if let Some(e) = &run.error {
+                    let _ = writeln!(
+                        md,
+                        "|  ↳ seed {seed} stopped early: {} |",
+                        e.replace('|', "/")
+                    );
+                }
             }
         }
     }
@@ -175,121 +400,247 @@ pub fn markdown(result: &GapResult) -> String {
     md.push_str(
         "\nRewards are the paper's terms with its weights, gravity-scaled with α_g = g_E/g \
          (target g), summed as Σ w·term·Δt over the control steps. Plots: `*.png` beside this \
-         file; both runs side by side: `gap.rrd` (entities `ideal/…` and `rig/…`).\n",
+         file (the time series: the first seed); both runs of the first seed side by side: \
+         `gap.rrd` (entities `ideal/…` and `rig/…`).\n",
     );
     md
 }
 
-/// Short sentences generated from the numbers.
+/// `a … b` or the single seed.
+fn seed_range(seeds: &[u64]) -> String {
+    match (seeds.first(), seeds.last()) {
+        (Some(a), Some(b)) if seeds.len() > 1 => format!("seeds {a} … {b}"),
+        (Some(a), _) => format!("seed {a}"),
+        _ => "no seed".to_owned(),
+    }
+}
+
+fn names(figures: &[Figure]) -> String {
+    figures
+        .iter()
+        .map(|f| format!("`{}`", f.name()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One line per figure for the terminal: the means with their intervals and
+/// whether the gap is resolved.
+pub fn figure_lines(result: &GapResult) -> Vec<String> {
+    result
+        .stats
+        .iter()
+        .filter(|s| s.ideal.mean.is_finite() || s.rig.mean.is_finite())
+        .map(|s| {
+            if !s.ideal.mean.is_finite() {
+                return format!("{}: rig only {}", s.figure.name(), est(&s.rig));
+            }
+            format!(
+                "{}: ideal {}, rig {}, gap {}; {}",
+                s.figure.name(),
+                est(&s.ideal),
+                est(&s.rig),
+                est(&s.gap),
+                s.unresolved.map_or("resolved".to_owned(), |u| format!(
+                    "unresolved ({})",
+                    u.words()
+                ))
+            )
+        })
+        .collect()
+}
+
+/// One line per ablation for the terminal: which of its effects on the
+/// [`ATTRIBUTED`] figures are resolved.
+pub fn ablation_lines(result: &GapResult) -> Vec<String> {
+    result
+        .ablations
+        .iter()
+        .map(|a| {
+            let resolved: Vec<Figure> = ATTRIBUTED
+                .iter()
+                .copied()
+                .filter(|k| a.stats_of(*k).is_some_and(|e| e.unresolved.is_none()))
+                .collect();
+            if resolved.is_empty() {
+                format!(
+                    "{} (`{}`): unresolved on every attributed figure (each interval contains zero)",
+                    a.label, a.switch
+                )
+            } else {
+                format!(
+                    "{} (`{}`): resolved on {}",
+                    a.label,
+                    a.switch,
+                    resolved
+                        .iter()
+                        .map(|k| {
+                            let e = a.stats_of(*k).expect("filtered");
+                            format!("`{}` {}", k.name(), est(&e.effect))
+                        })
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        })
+        .collect()
+}
+
+/// Short sentences generated from the numbers: means over the seeds with
+/// their intervals; a share of a gap only where the effect and the gap are
+/// resolved, otherwise the effect is said to be unresolved in words.
 pub fn interpretation(result: &GapResult) -> Vec<String> {
-    let ideal = &result.ideal;
-    let rig = &result.rig;
     let mut lines = Vec::new();
-    let pct = |a: f64, b: f64| {
-        if a.abs() > 1e-12 {
-            format!(" ({:+.0} %)", 100.0 * (b - a) / a)
-        } else {
-            String::new()
-        }
+    let get = |f: Figure| result.stats_of(f);
+    let both = |f: Figure| get(f).filter(|s| s.ideal.mean.is_finite() && s.rig.mean.is_finite());
+    let verdict = |s: &super::FigureStats| match s.unresolved {
+        None => format!("gap {} (resolved)", est(&s.gap)),
+        Some(u) => format!("gap {}, unresolved: {}", est(&s.gap), u.words()),
     };
-    let (pa, pb) = (ideal.get(Figure::MeanPowerW), rig.get(Figure::MeanPowerW));
-    if pa.is_finite() && pb.is_finite() {
+    if let Some(s) = both(Figure::MeanPowerW) {
         lines.push(format!(
-            "Mean power is {} W on the rig against {} W in ideal target gravity{}.",
-            fmt_num(pb),
-            fmt_num(pa),
-            pct(pa, pb)
+            "Mean power is {} W on the rig against {} W in ideal target gravity; {}.",
+            est(&s.rig),
+            est(&s.ideal),
+            verdict(s)
         ));
     }
-    let (ga, gb) = (
-        ideal.get(Figure::EffectiveGravityMps2),
-        rig.get(Figure::EffectiveGravityMps2),
-    );
-    if ga.is_finite() && gb.is_finite() {
+    if let Some(s) = both(Figure::EffectiveGravityMps2) {
         lines.push(format!(
-            "The robot presses on the ground as if gravity were {} m/s² on the rig and {} m/s² \
-             in the ideal run (target {}).",
-            fmt_num(gb),
-            fmt_num(ga),
-            fmt_num(result.target_gravity_mps2)
+            "Per gravitational mass (mean ground load / rigged mass) the robot presses on the \
+             ground as if gravity were {} m/s² on the rig and {} m/s² in the ideal run \
+             (target {}); {}.",
+            est(&s.rig),
+            est(&s.ideal),
+            fmt_num(result.target_gravity_mps2),
+            verdict(s)
         ));
     }
-    let (va, vb) = (
-        ideal.get(Figure::VelocityErrorMeanMps),
-        rig.get(Figure::VelocityErrorMeanMps),
-    );
-    if va.is_finite() && vb.is_finite() {
+    if let Some(s) = both(Figure::EffectiveGravityInertialMps2) {
         lines.push(format!(
-            "Velocity tracking error: {} m/s on the rig, {} m/s ideal.",
-            fmt_num(vb),
-            fmt_num(va)
+            "Per inertial mass (the rig's parasitic mass added, which must be accelerated but \
+             weighs nothing on the ground) it is {} m/s² on the rig and {} m/s² ideal; {}.",
+            est(&s.rig),
+            est(&s.ideal),
+            verdict(s)
         ));
     }
-    let (fa, fb) = (
-        ideal.get(Figure::GaitFrequencyHz),
-        rig.get(Figure::GaitFrequencyHz),
-    );
-    if fa.is_finite() && fb.is_finite() {
+    if let Some(s) = both(Figure::VelocityErrorMeanMps) {
         lines.push(format!(
-            "Gait frequency: {} Hz on the rig, {} Hz ideal; duty factor {} against {}.",
-            fmt_num(fb),
-            fmt_num(fa),
-            fmt_num(rig.get(Figure::DutyFactor)),
-            fmt_num(ideal.get(Figure::DutyFactor))
+            "Velocity tracking error: {} m/s on the rig, {} m/s ideal; {}.",
+            est(&s.rig),
+            est(&s.ideal),
+            verdict(s)
         ));
     }
-    let fr = rig.get(Figure::MaxRadialErrorN);
-    if fr.is_finite() {
+    if let Some(s) = both(Figure::GaitFrequencyHz) {
+        lines.push(format!(
+            "Gait frequency: {} Hz on the rig, {} Hz ideal; {}.",
+            est(&s.rig),
+            est(&s.ideal),
+            verdict(s)
+        ));
+    }
+    if let Some(fr) = get(Figure::MaxRadialErrorN).filter(|s| s.rig.mean.is_finite()) {
+        let rig = |f: Figure| get(f).map_or("–".to_owned(), |s| est(&s.rig));
         lines.push(format!(
             "The rope pushes the robot sideways with up to {} N (F_ε,r) at up to {} m radial \
              offset; the offload ranges over {} N around a required {} N.",
-            fmt_num(fr),
-            fmt_num(rig.get(Figure::MaxRadialOffsetM)),
-            fmt_num(rig.get(Figure::OffloadRangeN)),
-            fmt_num(rig.get(Figure::RequiredOffloadN))
+            est(&fr.rig),
+            rig(Figure::MaxRadialOffsetM),
+            rig(Figure::OffloadRangeN),
+            rig(Figure::RequiredOffloadN)
         ));
     }
-    for (which, m) in [("ideal", ideal), ("rig", rig)] {
-        if m.get(Figure::Fell) > 0.5 {
-            lines.push(format!("The robot fell in the {which} run."));
+    for (which, runs) in [("ideal", &result.ideal_runs), ("rig", &result.rig_runs)] {
+        let fell = runs
+            .values(Figure::Fell)
+            .iter()
+            .filter(|x| **x > 0.5)
+            .count();
+        if fell > 0 {
+            lines.push(format!(
+                "The robot fell in {fell} of {} {which} runs.",
+                runs.runs.len()
+            ));
         }
     }
-    // The largest contributors to the power and reward gaps.
+    // The largest resolved contributors to the power and reward gaps.
     for key in [Figure::MeanPowerW, Figure::RewardTotalPower] {
-        let gap = result.difference.get(key);
-        if !gap.is_finite() || gap.abs() < 1e-9 {
+        let Some(g) = get(key) else { continue };
+        if !g.gap.mean.is_finite() {
             continue;
         }
-        let mut ranked: Vec<(&str, f64)> = result
+        let name = key.name();
+        let mut ranked: Vec<(&str, &super::EffectStats)> = result
             .ablations
             .iter()
             .filter(|a| a.switch != super::ALL_OFF)
-            .map(|a| (a.label.as_str(), a.effect.map_or(f64::NAN, |f| f.get(key))))
-            .filter(|(_, e)| e.is_finite())
+            .filter_map(|a| a.stats_of(key).map(|e| (a.label.as_str(), e)))
+            .filter(|(_, e)| e.unresolved.is_none())
             .collect();
-        ranked.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
-        if let Some((label, effect)) = ranked.first() {
-            let name = key.name();
-            let second = ranked
-                .get(1)
-                .map(|(l, e)| format!(", then {l} ({})", fmt_num(*e)))
-                .unwrap_or_default();
+        ranked.sort_by(|a, b| b.1.effect.mean.abs().total_cmp(&a.1.effect.mean.abs()));
+        let unresolved: Vec<&str> = result
+            .ablations
+            .iter()
+            .filter(|a| a.switch != super::ALL_OFF)
+            .filter(|a| a.stats_of(key).is_some_and(|e| e.unresolved.is_some()))
+            .map(|a| a.label.as_str())
+            .collect();
+        match (g.unresolved, ranked.first()) {
+            (Some(u), _) => lines.push(format!(
+                "The `{name}` gap of {} is not resolved ({}), so no imperfection gets a share \
+                 of it{}.",
+                est(&g.gap),
+                u.words(),
+                ranked
+                    .first()
+                    .map(|(l, e)| format!(
+                        "; the largest resolved effect on it is {l}'s, {}",
+                        est(&e.effect)
+                    ))
+                    .unwrap_or_default()
+            )),
+            (None, Some((label, e))) => {
+                let second = ranked
+                    .get(1)
+                    .map(|(l, e)| format!(", then {l} ({})", est(&e.effect)))
+                    .unwrap_or_default();
+                lines.push(format!(
+                    "Of the `{name}` gap of {}, {label} accounts for the most ({}, {:.0} %){second}.",
+                    est(&g.gap),
+                    est(&e.effect),
+                    100.0 * e.share
+                ));
+            }
+            (None, None) => lines.push(format!(
+                "The `{name}` gap of {} is resolved, but no single imperfection's effect on it \
+                 is: each interval contains zero.",
+                est(&g.gap)
+            )),
+        }
+        if !unresolved.is_empty() {
             lines.push(format!(
-                "Of the `{name}` gap of {}, {label} accounts for the most ({}, {:.0} %){second}.",
-                fmt_num(gap),
-                fmt_num(*effect),
-                100.0 * effect / gap
+                "Not resolved on `{name}` (interval contains zero, no share): {}.",
+                unresolved.join(", ")
             ));
         }
         if let Some(all) = result.ablations.iter().find(|a| a.switch == super::ALL_OFF) {
-            let residual = all.rig.get(key) - ideal.get(key);
-            if residual.is_finite() {
+            let residual = Estimate::paired(&result.ideal_runs.values(key), &all.runs.values(key));
+            if residual.mean.is_finite() {
+                let share = if g.unresolved.is_none() && residual.excludes_zero() {
+                    format!(" ({:.0} % of the gap)", 100.0 * residual.mean / g.gap.mean)
+                } else {
+                    String::new()
+                };
                 lines.push(format!(
-                    "With every imperfection off, `{key}` still differs from ideal by {} \
-                     ({:.0} % of the gap): what the rig's architecture and the robot as rigged \
-                     imply.",
-                    fmt_num(residual),
-                    100.0 * residual / gap
+                    "With every imperfection off, `{key}` still differs from ideal by {}{share}: \
+                     what the rig's architecture and the robot as rigged imply{}.",
+                    est(&residual),
+                    if residual.excludes_zero() {
+                        ""
+                    } else {
+                        " (not resolved: the interval contains zero)"
+                    }
                 ));
             }
         }
@@ -521,7 +872,68 @@ pub fn plots(result: &GapResult, dir: &Path) -> Result<Vec<PathBuf>, GapError> {
     Ok(written)
 }
 
-/// Write `gap.json`, `gap.md` and the plots into `dir`.
+/// The tornado chart [`TORNADO_PNG`]: one panel per [`ATTRIBUTED`] figure,
+/// a bar per ablation (largest |effect| first) with its 95 % interval,
+/// resolved effects in colour, unresolved in grey; `None` without ablations.
+pub fn tornado(result: &GapResult, dir: &Path) -> Result<Option<PathBuf>, GapError> {
+    if result.ablations.is_empty() {
+        return Ok(None);
+    }
+    let panels: Vec<TornadoPanel> = ATTRIBUTED
+        .iter()
+        .map(|k| {
+            let mut bars: Vec<TornadoBar> = result
+                .ablations
+                .iter()
+                .filter_map(|a| {
+                    a.stats_of(*k).map(|e| TornadoBar {
+                        label: a.switch.clone(),
+                        mean: e.effect.mean,
+                        low: e.effect.low,
+                        high: e.effect.high,
+                        resolved: e.unresolved.is_none(),
+                    })
+                })
+                .collect();
+            bars.sort_by(|a, b| {
+                let m = |x: &TornadoBar| {
+                    if x.mean.is_finite() {
+                        x.mean.abs()
+                    } else {
+                        -1.0
+                    }
+                };
+                m(b).total_cmp(&m(a))
+            });
+            let gap = result.stats_of(*k).map_or("–".to_owned(), |g| est(&g.gap));
+            let unit = k.spec().unit;
+            TornadoPanel {
+                title: format!("`{}`: gap {gap}", k.name()),
+                x_label: if unit.is_empty() {
+                    "effect (rig − rig without it)".to_owned()
+                } else {
+                    format!("effect (rig − rig without it) [{unit}]")
+                },
+                bars,
+            }
+        })
+        .collect();
+    let path = dir.join(TORNADO_PNG);
+    let title = format!(
+        "Effects of the imperfections, {} seeds, 95 % intervals (grey: unresolved)",
+        result.seeds.len()
+    );
+    match tornado_chart(&path, &title, &panels) {
+        Ok(()) => Ok(Some(path)),
+        Err(crate::plot::PlotError::NoData { .. }) => Ok(None),
+        Err(e) => Err(GapError::Output {
+            path,
+            message: e.to_string(),
+        }),
+    }
+}
+
+/// Write `gap.json`, `gap.md`, the plots and the tornado chart into `dir`.
 pub fn write_all(result: &GapResult, dir: &Path) -> Result<Vec<PathBuf>, GapError> {
     let io = |path: &Path, e: std::io::Error| GapError::Output {
         path: path.to_owned(),
@@ -537,6 +949,9 @@ pub fn write_all(result: &GapResult, dir: &Path) -> Result<Vec<PathBuf>, GapErro
     std::fs::write(&md_path, markdown(result)).map_err(|e| io(&md_path, e))?;
     let mut files = vec![json_path, md_path];
     files.extend(plots(result, dir)?);
+    if let Some(path) = tornado(result, dir)? {
+        files.push(path);
+    }
     Ok(files)
 }
 

@@ -155,6 +155,28 @@ fn standing_height_m(model: &RobotModel) -> Result<f64, SimError> {
     }
 }
 
+/// The spring pack as the rope feels it. A force measured at the attachment
+/// (`rig.spring.measured_at = "attachment"`, the default: a scale reading,
+/// the hardware hanging) already has the hardware's weight taken off; the
+/// simulation adds the hardware as mass on the robot (`parasitic_mass` on),
+/// so the pack must pull that weight more: F_rope = F_measured + m_h·g_E, and
+/// the net load on the ground stays m_robot·g_E − F_measured. Measured at the
+/// spring, or with no hardware simulated, the pack is as given.
+pub fn spring_at_the_rope(
+    rig: &rig::RigParams,
+    earth_gravity_mps2: f64,
+) -> rig::spring::SpringParams {
+    let hardware_kg = rig.attachment_mass_kg();
+    match rig.spring.measured_at {
+        rig::spring::ForceReference::Attachment if hardware_kg > 0.0 => {
+            rig.spring.with_total_force_n(
+                rig.spring.rated_total_force_n() + hardware_kg * earth_gravity_mps2,
+            )
+        }
+        _ => rig.spring.clone(),
+    }
+}
+
 /// The initial base pose and joint positions of the run: the base at
 /// `height_m` above the origin and the model's default joint positions, moved
 /// by the draw of `sim.seed` from `sim.perturbation` (joint offsets clamped to
@@ -292,6 +314,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     if scenario.environment.has_rig() {
         required_offload_n = rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2);
         let mut params = scenario.rig.clone();
+        params.spring = spring_at_the_rope(&params, EARTH_GRAVITY_MPS2);
         params.spring = switches::spring_shortfall(
             params.switches.spring_shortfall,
             &params.spring,
