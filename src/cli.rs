@@ -44,6 +44,8 @@ pub enum Command {
     Gap(crate::commands::gap::GapArgs),
     /// Run a design study (axes of scenario fields) in parallel into DIR/results.csv.
     Sweep(crate::commands::sweep::SweepArgs),
+    /// Find the best design of an optimisation study (objective, constraints, replicates) with a particle swarm.
+    Optimize(crate::commands::optimize::OptimizeArgs),
     /// Combine the output folders of a study's shards.
     Merge(crate::commands::merge::MergeArgs),
     /// Plot a sweep's results.csv as a PNG.
@@ -63,6 +65,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Identify(args) => crate::commands::identify::run(&args),
         Command::Gap(args) => crate::commands::gap::run(&args),
         Command::Sweep(args) => crate::commands::sweep::run(&args),
+        Command::Optimize(args) => crate::commands::optimize::run(&args),
         Command::Merge(args) => crate::commands::merge::run(&args),
         Command::Plot(args) => crate::commands::plot::run(&args),
     }

@@ -9,6 +9,7 @@ pub mod console;
 pub mod figures;
 pub mod gap;
 pub mod import;
+pub mod optimize;
 pub mod plot;
 pub mod record;
 pub mod scenario;

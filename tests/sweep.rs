@@ -201,10 +201,25 @@ fn an_invalid_axis_value_stops_the_sweep_before_any_run() {
 #[test]
 fn every_example_study_expands_to_valid_runs_with_known_plot_columns() {
     let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/studies");
-    let mut count = 0;
+    let (mut count, mut optimizations) = (0, 0);
     for entry in std::fs::read_dir(&studies).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        if text
+            .parse::<toml::Table>()
+            .unwrap()
+            .contains_key("optimize")
+        {
+            // An optimisation study: read, and every corner of its variables valid.
+            let study = offload_twin::optimize::OptimizeStudy::load(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let source = offload_twin::scenario::Scenario::source(&study.base).unwrap();
+            offload_twin::optimize::run::validate_corners(&study, &source, &[])
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            optimizations += 1;
             continue;
         }
         count += 1;
@@ -230,6 +245,7 @@ fn every_example_study_expands_to_valid_runs_with_known_plot_columns() {
         }
     }
     assert_eq!(count, 5);
+    assert_eq!(optimizations, 1);
 }
 
 /// A study can sweep a parameter of the built-in walk: two gait periods give

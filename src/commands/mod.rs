@@ -10,6 +10,7 @@ pub mod gap;
 pub mod identify;
 pub mod import;
 pub mod merge;
+pub mod optimize;
 pub mod plot;
 pub mod robot;
 pub mod run;

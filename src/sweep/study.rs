@@ -287,6 +287,45 @@ pub fn check_plot_column(name: &str, axis_paths: &[String]) -> Result<(), String
     ))
 }
 
+/// The base scenario of a study: a file relative to the study's folder
+/// `base_dir`, or else a built-in scenario's bare name; a file that does not
+/// exist is an error, never a fallback to a built-in copy of the same name
+/// (`sweep` and `optimize` studies alike).
+pub fn resolve_base(base: &str, base_dir: Option<&Path>) -> Result<PathBuf, String> {
+    match base_dir {
+        Some(dir) if dir.join(base).exists() => Ok(dir.join(base)),
+        _ if Scenario::is_builtin_name(base) => Ok(PathBuf::from(base)),
+        Some(dir) => {
+            let names: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect();
+            Err(format!(
+                "base `{}`: there is no file {} (relative to the study's folder), and \
+                 it is not the bare name of a built-in scenario ({})",
+                base,
+                dir.join(base).display(),
+                names.join(", ")
+            ))
+        }
+        None => Ok(PathBuf::from(base)),
+    }
+}
+
+/// A study name names its output folder: letters, digits, `-`, `_`, `.`.
+pub fn check_study_name(name: &str) -> Result<(), String> {
+    if name.is_empty()
+        || name == "."
+        || name == ".."
+        || !name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+    {
+        return Err(format!(
+            "name `{name}` is not a usable study name; expected letters, digits, `-`, `_` \
+             or `.` (it names the output folder)"
+        ));
+    }
+    Ok(())
+}
+
 impl Study {
     /// Read and expand the study file at `path`.
     pub fn load(path: &Path) -> Result<Study, SweepError> {
@@ -310,6 +349,16 @@ impl Study {
         default_name: &str,
         base_dir: Option<&Path>,
     ) -> Result<Study, SweepError> {
+        if let Ok(table) = text.parse::<toml::Table>()
+            && table.contains_key("optimize")
+        {
+            return Err(SweepError::Study {
+                origin: origin.to_owned(),
+                message: "this study has an `[optimize]` section: it is an optimisation, run it \
+                          with `offload-twin optimize` (docs/studies.md)"
+                    .to_owned(),
+            });
+        }
         let file: StudyFile = toml::from_str(text).map_err(|e| SweepError::Study {
             origin: origin.to_owned(),
             message: e.to_string(),
@@ -401,37 +450,9 @@ impl Study {
                     .map_err(|m| bad(format!("plot[{i}].{field}: {m}")))?;
             }
         }
-        // A file relative to the study's folder, or else a built-in
-        // scenario's bare name; a file that does not exist is an error, never
-        // a fallback to a built-in copy of the same name.
-        let base = match base_dir {
-            Some(dir) if dir.join(&file.base).exists() => dir.join(&file.base),
-            _ if Scenario::is_builtin_name(&file.base) => PathBuf::from(&file.base),
-            Some(dir) => {
-                let names: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect();
-                return Err(bad(format!(
-                    "base `{}`: there is no file {} (relative to the study's folder), and \
-                     it is not the bare name of a built-in scenario ({})",
-                    file.base,
-                    dir.join(&file.base).display(),
-                    names.join(", ")
-                )));
-            }
-            None => PathBuf::from(&file.base),
-        };
+        let base = resolve_base(&file.base, base_dir).map_err(bad)?;
         let name = file.name.clone().unwrap_or_else(|| default_name.to_owned());
-        if name.is_empty()
-            || name == "."
-            || name == ".."
-            || !name
-                .chars()
-                .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
-        {
-            return Err(bad(format!(
-                "name `{name}` is not a usable study name; expected letters, digits, `-`, `_` \
-                 or `.` (it names the output folder)"
-            )));
-        }
+        check_study_name(&name).map_err(bad)?;
         let base_sha256 = Scenario::source(&base)
             .map(|source| sha256_hex(source.text.as_bytes()))
             .unwrap_or_default();
@@ -886,6 +907,14 @@ mod tests {
         );
         assert_eq!(cell_text("\"passive\""), "passive");
         assert_eq!(cell_text("1.5"), "1.5");
+    }
+
+    #[test]
+    fn an_optimisation_study_is_refused_naming_the_command_that_runs_it() {
+        let e = study("base = \"b\"\n[[axis]]\npath = \"a\"\nmin = 0.0\nmax = 1.0\n[optimize]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("offload-twin optimize"), "{e}");
     }
 
     #[test]
