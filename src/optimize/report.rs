@@ -222,7 +222,7 @@ pub fn set_lines(study: &OptimizeStudy, c: &Candidate) -> Vec<String> {
 /// of its table; other variables as comments with their `--set` form.
 pub fn rig_fragment(study: &OptimizeStudy, report: &OptimizeReport, c: &Candidate) -> String {
     let mut text = format!(
-        "# Best design of study `{}` ({} {} = {}; {}).\n# Paste into a scenario's [rig] section.\n",
+        "# Best design of study `{}` ({} {} = {}; {}).\n# Paste into a scenario file (these tables belong to its [rig]).\n",
         study.name,
         format!("{:?}", study.statistic).to_lowercase(),
         report.objective,

@@ -15,7 +15,7 @@
 //! **Constraints.** The swarm knows only bounds, so constraints enter the
 //! cost (Deb's feasibility rule as one number): a feasible candidate costs
 //! its objective (negated to maximise); an infeasible one costs
-//! [`INFEASIBLE_COST`] plus its summed relative violation, so that every
+//! [`INFEASIBLE_COST`] × (1 + its summed relative violation), so that every
 //! feasible candidate beats every infeasible one and a less infeasible one
 //! beats a more infeasible one; a candidate with a failed run costs
 //! [`FAILED_COST`].
@@ -44,8 +44,12 @@ use crate::sweep::study::cell_text;
 use crate::sweep::{Header, RESULTS_FILE, ResultsWriter, Row, Shard};
 
 /// Cost of a feasible candidate is its objective; an infeasible one costs
-/// this plus its relative violation (above any objective a figure reaches).
+/// this times (1 + its relative violation), above any objective a figure
+/// reaches.
 pub const INFEASIBLE_COST: f64 = 1e20;
+/// Largest violation the cost tells apart (so that an infeasible cost stays
+/// below [`FAILED_COST`]).
+pub const MAX_VIOLATION: f64 = 1e9;
 /// Cost of a candidate whose runs failed (or whose objective is not a
 /// number).
 pub const FAILED_COST: f64 = 1e30;
@@ -55,10 +59,11 @@ pub const ENV_RIG: &str = "rig";
 /// The `environment` cell of an ideal reference run.
 pub const ENV_IDEAL: &str = "ideal";
 
-/// The overrides that make run `seed` of a candidate: today `sim.seed`
-/// (the one place to change when the studies' own seed plumbing is used).
+/// The overrides that make replicate `seed` of a candidate: `sim.seed`,
+/// the path a sweep study's `seeds` replicates over (it draws the initial
+/// perturbation, the observation noise and the operator's push noise).
 pub fn replicate_overrides(seed: u64) -> Vec<String> {
-    vec![format!("sim.seed={seed}")]
+    vec![format!("{}={seed}", crate::sweep::study::SEED_PATH)]
 }
 
 /// How to run an optimisation.
@@ -193,7 +198,7 @@ type Outcome = Result<Figures, String>;
 pub fn param_columns(study: &OptimizeStudy) -> Vec<String> {
     std::iter::once("environment".to_owned())
         .chain(study.variables.iter().map(|v| v.path.clone()))
-        .chain(std::iter::once("sim.seed".to_owned()))
+        .chain(std::iter::once(crate::sweep::study::SEED_PATH.to_owned()))
         .collect()
 }
 
@@ -210,7 +215,7 @@ pub fn manifest(study: &OptimizeStudy, overrides: &[String]) -> Manifest {
         })
         .collect();
     axes.push(AxisRecord {
-        path: "sim.seed".to_owned(),
+        path: crate::sweep::study::SEED_PATH.to_owned(),
         values: study.seeds.iter().map(u64::to_string).collect(),
     });
     Manifest {
@@ -224,6 +229,8 @@ pub fn manifest(study: &OptimizeStudy, overrides: &[String]) -> Manifest {
         run_count: study.max_runs(),
         shard: Shard::default(),
         axes,
+        // The seeds are a list here (recorded as the last axis record).
+        seeds: None,
         params: param_columns(study),
         metrics: figures::names(),
         plots: Vec::new(),
@@ -456,7 +463,8 @@ where
             Goal::Maximize => -candidate.objective,
         };
         candidate.cost = if candidate.violation > 0.0 {
-            INFEASIBLE_COST + candidate.violation
+            // A product, not a sum: 1e20 + v would round every v < 1e4 away.
+            INFEASIBLE_COST * (1.0 + candidate.violation.min(MAX_VIOLATION))
         } else {
             signed
         };

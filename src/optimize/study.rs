@@ -132,10 +132,11 @@ pub struct OptimizeSpec {
     /// With `statistic = "quantile"`: which, in [0, 1].
     #[serde(default)]
     pub quantile: Option<f64>,
-    /// The replicate seeds (`sim.seed` of each run of a candidate). Default
-    /// `[0]`.
+    /// The replicate seeds (`sim.seed` of each run of a candidate): a
+    /// count N (seeds 0..N−1, as a sweep study's `seeds = N`) or a list.
+    /// Default 1 (seed 0).
     #[serde(default = "default_seeds")]
-    pub seeds: Vec<u64>,
+    pub seeds: SeedsSpec,
     /// Candidates per generation (the swarm's particles), at least 2.
     /// Default 8.
     #[serde(default = "default_particles")]
@@ -152,8 +153,18 @@ pub struct OptimizeSpec {
     pub constraint: Vec<ConstraintSpec>,
 }
 
-fn default_seeds() -> Vec<u64> {
-    vec![0]
+/// `seeds = N` or `seeds = [a, b, …]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SeedsSpec {
+    /// Seeds 0..N−1.
+    Count(u64),
+    /// These seeds.
+    List(Vec<u64>),
+}
+
+fn default_seeds() -> SeedsSpec {
+    SeedsSpec::Count(1)
 }
 fn default_particles() -> usize {
     8
@@ -470,18 +481,24 @@ impl OptimizeStudy {
             }
             (Statistic::Mean, None) => 0.5,
         };
-        if spec.seeds.is_empty() {
+        let seeds: Vec<u64> = match &spec.seeds {
+            SeedsSpec::Count(n) if *n > MAX_RUNS as u64 => {
+                return Err(bad(format!(
+                    "optimize.seeds = {n} is out of range; allowed range [1, {MAX_RUNS}]"
+                )));
+            }
+            SeedsSpec::Count(n) => (0..*n).collect(),
+            SeedsSpec::List(list) => list.clone(),
+        };
+        if seeds.is_empty() {
             return Err(bad(
                 "`optimize.seeds` is empty; give at least one".to_owned()
             ));
         }
-        let mut sorted = spec.seeds.clone();
+        let mut sorted = seeds.clone();
         sorted.sort_unstable();
         if sorted.windows(2).any(|w| w[0] == w[1]) {
-            return Err(bad(format!(
-                "`optimize.seeds` {:?} repeats a seed",
-                spec.seeds
-            )));
+            return Err(bad(format!("`optimize.seeds` {:?} repeats a seed", seeds)));
         }
         if spec.particles < 2 || spec.particles > 10_000 {
             return Err(bad(format!(
@@ -495,8 +512,7 @@ impl OptimizeStudy {
                 spec.iterations
             )));
         }
-        let runs =
-            (spec.particles as u128) * (spec.iterations as u128 + 1) * spec.seeds.len() as u128;
+        let runs = (spec.particles as u128) * (spec.iterations as u128 + 1) * seeds.len() as u128;
         if runs > MAX_RUNS as u128 {
             return Err(bad(format!(
                 "particles × (iterations + 1) × seeds = {runs} runs; at most {MAX_RUNS} are \
@@ -536,13 +552,12 @@ impl OptimizeStudy {
                 }
                 _ => {}
             }
-            if (min == Some(Bound::NoiseFloor) || max == Some(Bound::NoiseFloor))
-                && spec.seeds.len() < 2
+            if (min == Some(Bound::NoiseFloor) || max == Some(Bound::NoiseFloor)) && seeds.len() < 2
             {
                 return Err(at(format!(
                     "a noise floor is measured over the seeds: give at least 2 in \
                      `optimize.seeds` (got {})",
-                    spec.seeds.len()
+                    seeds.len()
                 )));
             }
             if c.gap_to_ideal
@@ -577,7 +592,7 @@ impl OptimizeStudy {
             goal: spec.goal,
             statistic: spec.statistic,
             quantile,
-            seeds: spec.seeds,
+            seeds,
             particles: spec.particles,
             iterations: spec.iterations,
             seed: spec.seed,
@@ -645,6 +660,12 @@ mod tests {
     #[test]
     fn a_study_reads_its_variables_and_decodes_each_kind() {
         let s = load(GOOD).unwrap();
+        assert_eq!(
+            load(&GOOD.replace("seeds = [0, 1]", "seeds = 2"))
+                .unwrap()
+                .seeds,
+            [0, 1]
+        );
         assert_eq!(s.variables.len(), 3);
         assert_eq!(s.seeds, vec![0, 1]);
         assert_eq!(s.max_runs(), 8 * 7 * 2);
@@ -685,6 +706,7 @@ mod tests {
                 "`optimize.seeds` is empty",
             ),
             (GOOD.replace("seeds = [0, 1]", "seeds = [3]"), "at least 2"),
+            (GOOD.replace("seeds = [0, 1]", "seeds = 1"), "at least 2"),
             (
                 GOOD.replace("[optimize]", "[optimize]\nparticles = 1"),
                 "allowed range [2, 10000]",
