@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 use super::OptimizeError;
 use crate::figures::Figure;
 use crate::scenario::Scenario;
-use crate::sweep::study::{check_study_name, float_text, resolve_base, sha256_hex};
+use crate::sweep::study::{check_study_name, float_text, resolve_base, sha256_hex, value_text};
 
 /// Most runs one optimisation may ask for (particles × (iterations + 1) ×
 /// seeds): a guard against a typo such as `particles = 10000`.
@@ -611,18 +611,6 @@ impl OptimizeStudy {
     /// Whether a constraint needs the ideal runs.
     pub fn needs_ideal(&self) -> bool {
         self.constraints.iter().any(|c| c.gap_to_ideal)
-    }
-}
-
-/// A TOML value as the text of a `--set` value.
-fn value_text(value: &toml::Value) -> Result<String, String> {
-    match value {
-        toml::Value::Float(x) if !x.is_finite() => Err(format!("value {x} is not a finite number")),
-        toml::Value::Float(x) => Ok(float_text(*x)),
-        toml::Value::String(s) => {
-            serde_json::to_string(s).map_err(|e| format!("string {s:?}: {e}"))
-        }
-        other => Ok(other.to_string()),
     }
 }
 

@@ -663,8 +663,9 @@ pub fn float_text(x: f64) -> String {
     format!("{x:?}")
 }
 
-/// A TOML value as the text of a `--set` value.
-fn value_text(value: &toml::Value) -> Result<String, String> {
+/// A TOML value as the text of a `--set` value (a sweep's `values`, an
+/// optimisation's choices).
+pub fn value_text(value: &toml::Value) -> Result<String, String> {
     match value {
         toml::Value::Float(x) if !x.is_finite() => Err(format!("value {x} is not a finite number")),
         toml::Value::Float(x) => Ok(float_text(*x)),
