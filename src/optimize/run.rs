@@ -1042,7 +1042,9 @@ mod tests {
 
     /// The real coupled simulation: a standing robot (pose controller, 1 s)
     /// on the springs with the force trend, friction band and guide friction
-    /// off, so that the vertical rope force is the pack's total force. The
+    /// off, and the force stated at the spring (`measured_at = "spring"`: the
+    /// default, a scale reading at the attachment, would add the hardware's
+    /// weight), so that the vertical rope force is the pack's total force. The
     /// RMS offload error is then least where the total force equals the
     /// required offload, which the built model gives (`required_offload_n`).
     #[test]
@@ -1051,7 +1053,7 @@ mod tests {
             base = "magnecko-moon-rig-pose"
             set = ["sim.duration_s=1.0", "rig.switches.spring_trend=false",
                    "rig.switches.spring_hysteresis=false", "rig.switches.guide_friction=false",
-                   "rig.gantry.mode=\"passive\""]
+                   "rig.gantry.mode=\"passive\"", "rig.spring.measured_at=\"spring\""]
             [[axis]]
             path = "rig.spring.total_force_n"
             min = 60.0
