@@ -811,7 +811,9 @@ impl Rig {
 }
 
 /// Root of a scalar function that increases in its argument, by Newton's
-/// method safeguarded with bisection. `f` returns `(g, dg/dv)`.
+/// method safeguarded with bisection. `f` returns `(g, dg/dv)`. Returns the
+/// iterate where `|g| < 1e-12`, or the bracket's midpoint once it is
+/// narrower than 1e-13 (relative).
 fn solve_increasing(f: impl Fn(f64) -> (f64, f64), guess: f64) -> Result<f64, RigError> {
     // Bracket the root.
     let (g0, _) = f(guess);
@@ -852,7 +854,9 @@ fn solve_increasing(f: impl Fn(f64) -> (f64, f64), guess: f64) -> Result<f64, Ri
     let mut v = 0.5 * (lo + hi);
     for _ in 0..100 {
         let (g, dg) = f(v);
-        if g == 0.0 {
+        // converged at v itself (not at the next iterate, which a bisection
+        // fallback may put anywhere in the bracket)
+        if g.abs() < 1e-12 {
             return Ok(v);
         }
         if g > 0.0 {
@@ -866,7 +870,7 @@ fn solve_increasing(f: impl Fn(f64) -> (f64, f64), guess: f64) -> Result<f64, Ri
         } else {
             0.5 * (lo + hi)
         };
-        if (hi - lo) < 1e-13 * (1.0 + v.abs()) || g.abs() < 1e-12 {
+        if (hi - lo) < 1e-13 * (1.0 + v.abs()) {
             return Ok(v);
         }
     }
