@@ -1,4 +1,5 @@
-//! Physical component models of a passive gravity-offload rig.
+//! Physical component models of a gravity-offload rig: passive (springs,
+//! counterweight) or active (a force-controlled winch).
 //!
 //! One module per physical component. Each has a parameter struct (serde,
 //! documented defaults in SI units, validated on construction), a separate
@@ -13,12 +14,16 @@ pub mod counterweight;
 pub mod error;
 pub mod gantry;
 pub mod guide;
+pub mod load_cell;
 pub mod off_vertical;
+pub mod offload;
 pub mod params;
 pub mod rope;
 pub mod spring;
 pub mod switches;
 pub mod system;
+pub mod tension_control;
+pub mod winch;
 
 pub use error::RigError;
 pub use params::{MountParams, OffloadKind, RigParams};

@@ -5,24 +5,14 @@ use crate::counterweight::CounterweightParams;
 use crate::error::{RigError, check_positive};
 use crate::gantry::GantryParams;
 use crate::guide::GuideParams;
+use crate::load_cell::LoadCellParams;
+pub use crate::offload::OffloadKind;
 use crate::rope::RopeParams;
 use crate::spring::SpringParams;
 use crate::switches::RigSwitches;
+use crate::tension_control::TensionControlParams;
+use crate::winch::WinchParams;
 use serde::{Deserialize, Serialize};
-
-/// Which offload architecture pulls on the rope.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum OffloadKind {
-    /// Constant-force spring pack (the paper's rig).
-    #[default]
-    Springs,
-    /// A counterweight over a pulley (design alternative).
-    Counterweight,
-    /// An ideal active offload: an exactly vertical constant force equal to the
-    /// spring pack's rated force, no dynamics, no gantry.
-    Ideal,
-}
 
 /// Where the guide exit sits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,13 +42,19 @@ impl MountParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct RigParams {
-    /// Offload architecture: `"springs"` (default, paper), `"counterweight"`
-    /// or `"ideal"`.
+    /// Offload architecture: `"springs"` (default, paper), `"counterweight"`,
+    /// `"active"` (a force-controlled winch) or `"ideal"`.
     pub offload: OffloadKind,
     /// The constant-force spring pack.
     pub spring: SpringParams,
     /// The counterweight (used when `offload = "counterweight"`).
     pub counterweight: CounterweightParams,
+    /// The winch (used when `offload = "active"`).
+    pub winch: WinchParams,
+    /// The load cell (used when `offload = "active"`).
+    pub load_cell: LoadCellParams,
+    /// The tension controller (used when `offload = "active"`).
+    pub tension_control: TensionControlParams,
     /// The Dyneema rope.
     pub rope: RopeParams,
     /// Routing bends and PTFE guide.
@@ -76,6 +72,9 @@ impl RigParams {
     pub fn validate(&self) -> Result<(), RigError> {
         self.spring.validate()?;
         self.counterweight.validate()?;
+        self.winch.validate()?;
+        self.load_cell.validate()?;
+        self.tension_control.validate()?;
         self.rope.validate()?;
         self.guide.validate()?;
         self.mount.validate()?;

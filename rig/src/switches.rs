@@ -13,6 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::gantry::{FollowMode, GantryParams};
+use crate::offload::OffloadKind;
 
 /// One imperfection switch as listed in [`SWITCHES`].
 #[derive(Debug, Clone, Copy)]
@@ -31,7 +32,7 @@ pub struct SwitchSpec {
     pub outside_rig: bool,
     get: fn(&RigSwitches) -> bool,
     set: fn(&mut RigSwitches, bool),
-    matters: fn(&RigSwitches, &GantryParams) -> bool,
+    matters: fn(&RigSwitches, &GantryParams, OffloadKind) -> bool,
 }
 
 impl SwitchSpec {
@@ -46,11 +47,17 @@ impl SwitchSpec {
     }
 
     /// Whether turning the switch off can change a run of a rig with these
-    /// `switches` and `gantry` (e.g. `operator_noise` needs an operator
-    /// pushing a lagging gantry; every other switch always matters); `gap`
-    /// skips an ablation that would repeat the rig run.
-    pub fn matters(&self, switches: &RigSwitches, gantry: &GantryParams) -> bool {
-        (self.matters)(switches, gantry)
+    /// `switches`, `gantry` and `offload` architecture (e.g. `operator_noise`
+    /// needs an operator pushing a lagging gantry, the spring switches need
+    /// springs, the winch's switches the active offload); `gap` skips an
+    /// ablation that would repeat the rig run.
+    pub fn matters(
+        &self,
+        switches: &RigSwitches,
+        gantry: &GantryParams,
+        offload: OffloadKind,
+    ) -> bool {
+        (self.matters)(switches, gantry, offload)
     }
 }
 
@@ -99,7 +106,7 @@ macro_rules! rig_switches {
             },
         )+];
     };
-    (@matters) => { |_, _| true };
+    (@matters) => { |_, _, _| true };
     (@matters $matters:expr) => { $matters };
 }
 
@@ -113,6 +120,7 @@ rig_switches! {
         when_off: "the coupled simulation sets the pack's total force to the required offload (`SpringParams::with_total_force_n`)",
         applied_in: "`offload_twin::sim::switches::spring_shortfall`",
         outside_rig: true,
+        matters: |_, _, offload| matches!(offload, OffloadKind::Springs | OffloadKind::Ideal),
     },
     /// Linear trend of the spring force over the stroke. Off: flat force.
     spring_trend {
@@ -120,6 +128,7 @@ rig_switches! {
         when_off: "flat spring force over the stroke",
         applied_in: "`rig::system` (the spring law)",
         outside_rig: false,
+        matters: |_, _, offload| offload == OffloadKind::Springs,
     },
     /// Direction-dependent friction band of the springs (and of the
     /// counterweight's pulley). Off: no band.
@@ -128,6 +137,7 @@ rig_switches! {
         when_off: "no spring (or counterweight pulley) friction band",
         applied_in: "`rig::system` (the spring law, the counterweight)",
         outside_rig: false,
+        matters: |_, _, offload| matches!(offload, OffloadKind::Springs | OffloadKind::Counterweight),
     },
     /// Capstan friction at the routing bends and the PTFE exit. Off: μ = 0.
     guide_friction {
@@ -159,7 +169,9 @@ rig_switches! {
         when_off: "the operator pushes without noise (`gantry.operator.noise_std_mps` taken as 0)",
         applied_in: "`rig::system` (the gantry's operator)",
         outside_rig: false,
-        matters: |s, gantry| gantry.mode == FollowMode::Operator && s.gantry_lag,
+        matters: |s, gantry, offload| {
+            gantry.mode == FollowMode::Operator && s.gantry_lag && offload != OffloadKind::Ideal
+        },
     },
     /// Parasitic mass: the coils' effective mass along the rope and the
     /// attachment hardware. Off: neither (a counterweight keeps its own mass).
@@ -176,6 +188,61 @@ rig_switches! {
         when_off: "the force on the robot is vertical, and the exit deflection adds no wrap",
         applied_in: "`rig::system` (the rope's direction)",
         outside_rig: false,
+    },
+    /// Noise of the active offload's load cell (`load_cell.noise_std_n`).
+    /// Off: a noiseless reading.
+    load_cell_noise {
+        label: "load-cell noise",
+        when_off: "the load cell reads without noise",
+        applied_in: "`rig::load_cell`",
+        outside_rig: false,
+        matters: |_, _, offload| offload == OffloadKind::Active,
+    },
+    /// Offset of the active offload's load cell (`load_cell.offset_n`).
+    /// Off: no offset.
+    load_cell_offset {
+        label: "load-cell offset",
+        when_off: "the load cell reads without offset",
+        applied_in: "`rig::load_cell`",
+        outside_rig: false,
+        matters: |_, _, offload| offload == OffloadKind::Active,
+    },
+    /// Low-pass filter lag of the load cell's reading
+    /// (`load_cell.filter_cutoff_hz`). Off: the raw reading.
+    load_cell_filter {
+        label: "load-cell filter lag",
+        when_off: "the controller reads the unfiltered load cell",
+        applied_in: "`rig::load_cell`",
+        outside_rig: false,
+        matters: |_, _, offload| offload == OffloadKind::Active,
+    },
+    /// Delay from the tension controller's sample to the motor
+    /// (`tension_control.delay_s`). Off: no delay (the loop's sampling
+    /// remains).
+    control_delay {
+        label: "control loop delay",
+        when_off: "the command reaches the motor at its sample (the sampling at `tension_control.loop_rate_hz` remains)",
+        applied_in: "`rig::tension_control`",
+        outside_rig: false,
+        matters: |_, _, offload| offload == OffloadKind::Active,
+    },
+    /// The motor's current loop lags the torque command
+    /// (`winch.current_loop_bandwidth_hz`). Off: the torque is the command.
+    current_loop_lag {
+        label: "motor current-loop lag",
+        when_off: "the motor's torque is the command, without lag",
+        applied_in: "`rig::winch` (via `rig::system`)",
+        outside_rig: false,
+        matters: |_, _, offload| offload == OffloadKind::Active,
+    },
+    /// The motor's torque and speed limits (`winch.peak_torque_nm`,
+    /// `winch.no_load_speed_radps`). Off: any torque at any speed.
+    motor_saturation {
+        label: "motor torque and speed limits",
+        when_off: "the motor delivers any commanded torque at any speed",
+        applied_in: "`rig::winch` (via `rig::system`)",
+        outside_rig: false,
+        matters: |_, _, offload| offload == OffloadKind::Active,
     },
     /// The legs feel Earth gravity: the rope lifts the base only, so every
     /// leg link weighs m·g_E and the leg gravity compensation works at g_E
@@ -268,22 +335,48 @@ mod tests {
             s.set(&mut expected, false);
             assert_eq!(parsed, expected, "{}", s.name);
         }
-        // Only operator_noise depends on the rig: it needs an operator
-        // pushing a lagging gantry.
+        // What each switch needs: an operator pushing a lagging gantry, the
+        // springs, the winch.
         let passive = GantryParams::default();
         let operator = GantryParams {
             mode: FollowMode::Operator,
             ..GantryParams::default()
         };
+        let winch = [
+            "load_cell_noise",
+            "load_cell_offset",
+            "load_cell_filter",
+            "control_delay",
+            "current_loop_lag",
+            "motor_saturation",
+        ];
         for s in SWITCHES {
             let noise = s.name == "operator_noise";
-            assert_eq!(s.matters(&on, &passive), !noise, "{}", s.name);
-            assert!(s.matters(&on, &operator), "{}", s.name);
+            let springs_only = s.name == "spring_trend";
+            let active_only = winch.contains(&s.name);
+            assert_eq!(
+                s.matters(&on, &passive, OffloadKind::Springs),
+                !noise && !active_only,
+                "{}",
+                s.name
+            );
+            assert_eq!(
+                s.matters(&on, &operator, OffloadKind::Springs),
+                !active_only,
+                "{}",
+                s.name
+            );
+            assert_eq!(
+                s.matters(&on, &operator, OffloadKind::Active),
+                !springs_only && !["spring_shortfall", "spring_hysteresis"].contains(&s.name),
+                "{}",
+                s.name
+            );
         }
         let operator_noise = RigSwitches::spec("operator_noise").expect("listed");
         let mut no_lag = RigSwitches::default();
         no_lag.gantry_lag = false;
-        assert!(!operator_noise.matters(&no_lag, &operator));
+        assert!(!operator_noise.matters(&no_lag, &operator, OffloadKind::Springs));
         let mut names_sorted = names.clone();
         names_sorted.sort_unstable();
         names_sorted.dedup();

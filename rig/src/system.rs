@@ -36,9 +36,12 @@ use crate::counterweight::counterweight_pull_n;
 use crate::error::{RigError, check_input_finite};
 use crate::gantry::{FollowMode, GantryParams, GantryState, TravelLimit, step_gantry};
 use crate::guide::{robot_side_tension_n, total_wrap_rad};
+use crate::load_cell::{LoadCell, LoadCellPosition};
 use crate::off_vertical::{rope_angle_from_vertical_rad, rope_force_on_attachment_n};
 use crate::params::{OffloadKind, RigParams};
 use crate::spring::{EndStopSide, SpringLaw, SpringState, end_stop_force_n};
+use crate::tension_control::{Measurement, TensionController};
+use crate::winch::{WinchParams, available_force_n, current_loop_step_n, electrical_power_w};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -65,6 +68,16 @@ pub enum RigEvent {
         /// Extension (spring) or payout (counterweight) when it happened, m.
         extension_m: f64,
     },
+    /// The active offload's motor reached its torque or speed limit: the
+    /// pull it could give fell short of the controller's command.
+    MotorSaturation {
+        /// The pull the current loop asked for, N.
+        command_n: f64,
+        /// The pull the motor gave, N.
+        limit_n: f64,
+        /// Payout rate of the drum when it happened, m/s.
+        payout_rate_mps: f64,
+    },
     /// The gantry reached a travel limit.
     TravelLimit {
         /// Which limit.
@@ -89,6 +102,14 @@ impl fmt::Display for RigEvent {
                     "rope went slack at tensioner extension {extension_m:.4} m"
                 )
             }
+            RigEvent::MotorSaturation {
+                command_n,
+                limit_n,
+                payout_rate_mps,
+            } => write!(
+                f,
+                "winch motor saturated: {command_n:.1} N asked, {limit_n:.1} N given at payout rate {payout_rate_mps:.3} m/s"
+            ),
             RigEvent::TravelLimit { limit, position_m } => write!(
                 f,
                 "gantry reached travel limit {limit:?} at ({:.3}, {:.3}) m",
@@ -163,8 +184,35 @@ pub struct RigOutput {
     pub rope_slack: bool,
     /// The tensioner is against an end stop at the end of the step.
     pub at_end_stop: Option<EndStopSide>,
+    /// The active offload's winch (`offload = "active"` only).
+    pub winch: Option<WinchOutput>,
     /// Events whose onset happened during this step.
     pub events: Vec<RigEvent>,
+}
+
+/// The active offload's winch after a step: the motor's pull and the
+/// controller's view at t + dt, and the run's totals so far.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WinchOutput {
+    /// The tension controller's set point, N.
+    pub set_point_n: f64,
+    /// The motor's pull on the rope, N.
+    pub motor_force_n: f64,
+    /// The command the motor's current loop follows, N.
+    pub command_n: f64,
+    /// The last (filtered) load-cell reading, N.
+    pub measured_tension_n: f64,
+    /// The motor is at its torque or speed limit.
+    pub saturated: bool,
+    /// Mean electrical power drawn over the step (regeneration counted as
+    /// 0: no energy is fed back), W.
+    pub electrical_power_w: f64,
+    /// Electrical energy drawn since the start, J.
+    pub energy_drawn_j: f64,
+    /// Time spent saturated since the start, s.
+    pub saturated_s: f64,
+    /// Saturation onsets since the start.
+    pub saturations: u64,
 }
 
 /// The tensioner's force law, resolved from the parameters and switches.
@@ -179,6 +227,11 @@ enum Tensioner {
         fall_max_m: f64,
         stop_stiffness_n_per_m: f64,
         stop_damping_ns_per_m: f64,
+    },
+    /// The winch: the motor's pull, held over a sub-step (the current loop
+    /// and the controller advance between sub-steps, `ActiveWinch`).
+    Active {
+        force_n: f64,
     },
     Ideal {
         force_n: f64,
@@ -218,7 +271,9 @@ impl Tensioner {
                 };
                 (f + f_stop, ds_dx, df_dv + ds_dv, side)
             }
-            Tensioner::Ideal { force_n } => (*force_n, 0.0, 0.0, None),
+            Tensioner::Active { force_n } | Tensioner::Ideal { force_n } => {
+                (*force_n, 0.0, 0.0, None)
+            }
         }
     }
 
@@ -229,7 +284,134 @@ impl Tensioner {
                 stop_stiffness_n_per_m,
                 ..
             } => *stop_stiffness_n_per_m,
-            Tensioner::Ideal { .. } => 0.0,
+            Tensioner::Active { .. } | Tensioner::Ideal { .. } => 0.0,
+        }
+    }
+}
+
+/// The active offload's winch, load cell and controller with their state,
+/// as the rig steps them between its sub-steps.
+#[derive(Debug, Clone)]
+struct ActiveWinch {
+    params: WinchParams,
+    controller: TensionController,
+    load_cell: LoadCell,
+    feedforward: bool,
+    position: LoadCellPosition,
+    current_lag: bool,
+    saturation: bool,
+    /// The motor's pull now, N.
+    force_n: f64,
+    saturated: bool,
+    /// Tension at the load cell at the end of the last sub-step, N.
+    tension_n: f64,
+    /// Last load-cell reading, N.
+    measured_n: f64,
+    /// The rope end's rate at the last sample, m/s.
+    last_rope_rate_mps: Option<f64>,
+    energy_drawn_j: f64,
+    saturated_s: f64,
+    saturations: u64,
+}
+
+impl ActiveWinch {
+    /// Before a sub-step of `h_s`: sample the loop if due, advance the
+    /// command and the current loop, apply the motor's limits at the drum's
+    /// payout rate `payout_mps`; returns the pull held over the sub-step.
+    fn before_substep(
+        &mut self,
+        h_s: f64,
+        payout_mps: f64,
+        rope_rate_mps: f64,
+        events: &mut Vec<RigEvent>,
+    ) -> f64 {
+        if self.controller.sample_due(h_s) {
+            let period_s = 1.0 / self.controller_rate_hz();
+            self.measured_n = self.load_cell.sample(self.tension_n, period_s);
+            let (rate, accel) = if self.feedforward {
+                let accel = self
+                    .last_rope_rate_mps
+                    .map_or(0.0, |last| (rope_rate_mps - last) / period_s);
+                (rope_rate_mps, accel)
+            } else {
+                (0.0, 0.0)
+            };
+            self.last_rope_rate_mps = Some(rope_rate_mps);
+            self.controller.sample(
+                &Measurement {
+                    tension_n: self.measured_n,
+                    payout_rate_mps: payout_mps,
+                    rope_end_rate_mps: rate,
+                    rope_end_accel_mps2: accel,
+                },
+                self.saturated,
+            );
+        }
+        let command_n = self.controller.advance(h_s);
+        let lagged_n = if self.current_lag {
+            current_loop_step_n(
+                self.force_n,
+                command_n,
+                self.params.current_loop_bandwidth_hz,
+                h_s,
+            )
+        } else {
+            command_n
+        };
+        let (force_n, saturated) = if self.saturation {
+            available_force_n(
+                lagged_n,
+                payout_mps,
+                self.params.peak_force_n(),
+                self.params.no_load_rope_speed_mps(),
+            )
+        } else {
+            (lagged_n, false)
+        };
+        if saturated {
+            if !self.saturated {
+                self.saturations += 1;
+                events.push(RigEvent::MotorSaturation {
+                    command_n: lagged_n,
+                    limit_n: force_n,
+                    payout_rate_mps: payout_mps,
+                });
+            }
+            self.saturated_s += h_s;
+        }
+        self.saturated = saturated;
+        self.force_n = force_n;
+        force_n
+    }
+
+    /// After a sub-step: the tension the load cell will read and the energy
+    /// drawn at the payout rate `payout_mps`; returns the electrical power
+    /// drawn, W (0 while regenerating).
+    fn after_substep(&mut self, h_s: f64, (winch_n, robot_n): (f64, f64), payout_mps: f64) -> f64 {
+        self.tension_n = match self.position {
+            LoadCellPosition::Winch => winch_n,
+            LoadCellPosition::Attachment => robot_n,
+        };
+        let power_w = electrical_power_w(self.force_n, payout_mps, &self.params).max(0.0);
+        self.energy_drawn_j += power_w * h_s;
+        power_w
+    }
+
+    fn controller_rate_hz(&self) -> f64 {
+        self.controller.loop_rate_hz()
+    }
+
+    fn output(&self, electrical_power_w: f64) -> WinchOutput {
+        WinchOutput {
+            set_point_n: self.controller.set_point_n(),
+            motor_force_n: self.force_n,
+            command_n: self.controller.command_n(),
+            measured_tension_n: self.measured_n,
+            saturated: self.saturated,
+            electrical_power_w,
+            energy_drawn_j: self.energy_drawn_j,
+            saturated_s: self.saturated_s,
+            saturations: self.saturations,
         }
     }
 }
@@ -271,6 +453,8 @@ pub struct Rig {
     slack: bool,
     end_stop: Option<EndStopSide>,
     last_step: Option<LastStep>,
+    /// The active offload's winch (`offload = "active"` only).
+    winch: Option<ActiveWinch>,
 }
 
 /// The robot end of the rope over one step, as the rig integrates it: the
@@ -308,51 +492,67 @@ impl Rig {
             check_input_finite(&format!("attachment_world_m.{name}"), attachment_world_m[i])?;
         }
         let sw = &params.switches;
-        let (tensioner, mass_kg, x0_m) = match params.offload {
-            OffloadKind::Springs => {
-                let law = SpringLaw::new(&params.spring, sw.spring_trend, sw.spring_hysteresis);
-                let mass_kg = if sw.parasitic_mass {
-                    params.spring.effective_mass_kg.max(MASS_FLOOR_KG)
-                } else {
-                    MASS_FLOOR_KG
-                };
-                (
-                    Tensioner::Springs(law),
-                    mass_kg,
-                    params.spring.start_extension_m,
-                )
-            }
-            OffloadKind::Counterweight => {
-                let cw = &params.counterweight;
-                let mass_kg = if sw.parasitic_mass {
-                    cw.effective_mass_kg()
-                } else {
-                    cw.mass_kg
-                };
-                let tensioner = Tensioner::Counterweight {
-                    weight_n: cw.weight_n(),
-                    friction_n: if sw.spring_hysteresis {
-                        cw.friction_n
+        let (tensioner, mass_kg, x0_m) =
+            match params.offload {
+                OffloadKind::Springs => {
+                    let law = SpringLaw::new(&params.spring, sw.spring_trend, sw.spring_hysteresis);
+                    let mass_kg = if sw.parasitic_mass {
+                        params.spring.effective_mass_kg.max(MASS_FLOOR_KG)
                     } else {
-                        0.0
-                    },
-                    smoothing_mps: cw.friction_smoothing_mps,
-                    rise_max_m: cw.rise_max_m,
-                    fall_max_m: cw.fall_max_m,
-                    stop_stiffness_n_per_m: params.spring.end_stop_stiffness_n_per_m,
-                    stop_damping_ns_per_m: params.spring.end_stop_damping_ns_per_m,
-                };
-                (tensioner, mass_kg, 0.0)
-            }
-            OffloadKind::Ideal => {
-                let force_n = params.spring.rated_total_force_n();
-                (
-                    Tensioner::Ideal { force_n },
-                    MASS_FLOOR_KG,
-                    params.spring.start_extension_m,
-                )
-            }
-        };
+                        MASS_FLOOR_KG
+                    };
+                    (
+                        Tensioner::Springs(law),
+                        mass_kg,
+                        params.spring.start_extension_m,
+                    )
+                }
+                OffloadKind::Counterweight => {
+                    let cw = &params.counterweight;
+                    let mass_kg = if sw.parasitic_mass {
+                        cw.effective_mass_kg()
+                    } else {
+                        cw.mass_kg
+                    };
+                    let tensioner = Tensioner::Counterweight {
+                        weight_n: cw.weight_n(),
+                        friction_n: if sw.spring_hysteresis {
+                            cw.friction_n
+                        } else {
+                            0.0
+                        },
+                        smoothing_mps: cw.friction_smoothing_mps,
+                        rise_max_m: cw.rise_max_m,
+                        fall_max_m: cw.fall_max_m,
+                        stop_stiffness_n_per_m: params.spring.end_stop_stiffness_n_per_m,
+                        stop_damping_ns_per_m: params.spring.end_stop_damping_ns_per_m,
+                    };
+                    (tensioner, mass_kg, 0.0)
+                }
+                OffloadKind::Active => {
+                    let force_n = params.tension_control.set_point_n.ok_or_else(|| {
+                        RigError::Inconsistent {
+                            field: "tension_control.set_point_n".into(),
+                            reason: "not configured: the active offload needs a tension set point \
+                                 (the coupled simulation sets it from the robot as rigged)"
+                                .into(),
+                        }
+                    })?;
+                    (
+                        Tensioner::Active { force_n },
+                        params.winch.effective_mass_kg(),
+                        0.0,
+                    )
+                }
+                OffloadKind::Ideal => {
+                    let force_n = params.spring.rated_total_force_n();
+                    (
+                        Tensioner::Ideal { force_n },
+                        MASS_FLOOR_KG,
+                        params.spring.start_extension_m,
+                    )
+                }
+            };
         let height_m = params.mount.mount_height_m;
         let offset_m = if sw.gantry_lag && params.offload != OffloadKind::Ideal {
             Vector2::from(params.gantry.initial_offset_m)
@@ -379,7 +579,42 @@ impl Rig {
         let k_max_n_per_m =
             ea_n.map_or(0.0, |ea| ea / unstretched_length_m) + tensioner.stop_stiffness_n_per_m();
         let period_s = std::f64::consts::TAU * (mass_kg / k_max_n_per_m).sqrt();
-        let substep_s = (period_s / 50.0).clamp(1.0e-4, 1.0e-3);
+        let mut substep_s = (period_s / 50.0).clamp(1.0e-4, 1.0e-3);
+        let winch = match tensioner {
+            Tensioner::Active { force_n } => {
+                // at least one sub-step per controller sample
+                substep_s = substep_s.min(params.tension_control.period_s());
+                Some(ActiveWinch {
+                    params: params.winch.clone(),
+                    controller: TensionController::new(
+                        &params.tension_control,
+                        force_n,
+                        mass_kg,
+                        sw.control_delay,
+                    ),
+                    load_cell: LoadCell::new(
+                        &params.load_cell,
+                        sw.load_cell_noise,
+                        sw.load_cell_offset,
+                        sw.load_cell_filter,
+                        seed,
+                    ),
+                    feedforward: params.tension_control.rope_feedforward,
+                    position: params.load_cell.position,
+                    current_lag: sw.current_loop_lag,
+                    saturation: sw.motor_saturation,
+                    force_n,
+                    saturated: false,
+                    tension_n: force_n,
+                    measured_n: force_n,
+                    last_rope_rate_mps: None,
+                    energy_drawn_j: 0.0,
+                    saturated_s: 0.0,
+                    saturations: 0,
+                })
+            }
+            _ => None,
+        };
         let friction_coefficient = if sw.guide_friction {
             params.guide.friction_coefficient
         } else {
@@ -407,8 +642,37 @@ impl Rig {
             slack: false,
             end_stop: None,
             last_step: None,
+            winch,
             params,
         })
+    }
+
+    /// The active offload's tension set point, N (`None` for another
+    /// offload).
+    pub fn tension_set_point_n(&self) -> Option<f64> {
+        self.winch.as_ref().map(|w| w.controller.set_point_n())
+    }
+
+    /// Change the active offload's tension set point (a step of the set
+    /// point), N. An error for another offload or a set point outside
+    /// (0, 1e4] N.
+    pub fn set_tension_set_point_n(&mut self, set_point_n: f64) -> Result<(), RigError> {
+        let Some(winch) = self.winch.as_mut() else {
+            return Err(RigError::BadInput {
+                input: "set_point_n".into(),
+                value: set_point_n,
+                allowed: "a set point for `offload = \"active\"` only".into(),
+            });
+        };
+        if !(set_point_n.is_finite() && set_point_n > 0.0 && set_point_n <= 1.0e4) {
+            return Err(RigError::BadInput {
+                input: "set_point_n".into(),
+                value: set_point_n,
+                allowed: "(0, 10000] N".into(),
+            });
+        }
+        winch.controller.set_set_point_n(set_point_n);
+        Ok(())
     }
 
     /// The parameters the rig was built from.
@@ -570,6 +834,7 @@ impl Rig {
         let mut first: Option<(f64, f64)> = None;
         let (mut tension_spring_dev_n, mut tension_robot_dev_n) = (0.0, 0.0);
         let mut exit_rate_mps = dir.dot(&exit_vel_mps);
+        let mut winch_power_sum_w = 0.0;
         for i in 1..=n {
             let attach_m = p + v * (i as f64 * h_s);
             self.step_gantry(h_s, &attach_m, &v, &mut events);
@@ -594,7 +859,22 @@ impl Rig {
                     total_wrap_rad(self.params.guide.bend_wrap_total_rad(), deflection_rad);
                 // the exit's own change of velocity along the rope this sub-step
                 let exit_dv_mps = exit_rate_i_mps - exit_rate_mps;
-                self.step_tensioner(h_s, &mut end, exit_dv_mps, wrap_rad, &mut events)?
+                if let Some(winch) = self.winch.as_mut() {
+                    let force_n = winch.before_substep(
+                        h_s,
+                        self.spring.velocity_mps,
+                        end.rate_mps,
+                        &mut events,
+                    );
+                    self.tensioner = Tensioner::Active { force_n };
+                }
+                let tensions =
+                    self.step_tensioner(h_s, &mut end, exit_dv_mps, wrap_rad, &mut events)?;
+                if let Some(winch) = self.winch.as_mut() {
+                    winch_power_sum_w +=
+                        winch.after_substep(h_s, tensions, self.spring.velocity_mps);
+                }
+                tensions
             };
             exit_rate_mps = exit_rate_i_mps;
             self.force_on_gantry_xy_n = if self.params.switches.off_vertical && !ideal {
@@ -645,6 +925,10 @@ impl Rig {
             gantry_velocity_mps,
             rope_slack: self.slack,
             at_end_stop: self.end_stop,
+            winch: self
+                .winch
+                .as_ref()
+                .map(|w| w.output(winch_power_sum_w / substeps)),
             events,
         })
     }

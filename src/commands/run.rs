@@ -162,6 +162,21 @@ pub fn summary_table(s: &Summary) -> String {
             ),
         ]);
     }
+    if let Some(w) = &s.winch {
+        rows.push((
+            "winch",
+            format!(
+                "set point {:.2} N; drew {} ({}); saturated {} times, {}{}",
+                w.set_point_n,
+                with_unit(F::WinchEnergyJ, w.energy_drawn_j, 1),
+                with_unit(F::WinchMeanPowerW, w.mean_electrical_power_w, 2),
+                w.saturations,
+                with_unit(F::WinchSaturatedS, w.saturated_s, 3),
+                w.first_saturation_s
+                    .map_or(String::new(), |t| format!(", first at {t:.3} s"))
+            ),
+        ));
+    }
     rows.push((
         "speed",
         format!(

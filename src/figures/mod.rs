@@ -54,6 +54,8 @@ pub enum Source {
     Rope,
     /// The paper's reward terms summed over the series ([`reward`]).
     Reward,
+    /// The summary's winch figures: NaN without an active offload.
+    Winch,
 }
 
 /// One figure as listed in [`FIGURES`].
@@ -163,6 +165,18 @@ figures! {
         "gravity the run stands for", |r| r.summary().target_gravity_mps2;
     RiggedMassKg = "rigged_mass_kg", "kg", Summary, Neither,
         "simulated robot mass", |r| r.summary().rigged_mass_kg;
+    WinchEnergyJ = "winch_energy_j", "J", Winch, Lower,
+        "electrical energy the active offload's winch motor drew (NaN: not an active rig)",
+        |r| r.summary().winch.map_or(f64::NAN, |w| w.energy_drawn_j);
+    WinchMeanPowerW = "winch_mean_power_w", "W", Winch, Lower,
+        "mean electrical power of the winch motor (NaN: not an active rig)",
+        |r| r.summary().winch.map_or(f64::NAN, |w| w.mean_electrical_power_w);
+    WinchSaturations = "winch_saturations", "–", Winch, Lower,
+        "onsets of the winch motor's torque or speed limit (NaN: not an active rig)",
+        |r| r.summary().winch.map_or(f64::NAN, |w| w.saturations as f64);
+    WinchSaturatedS = "winch_saturated_s", "s", Winch, Lower,
+        "time the winch motor spent at its limit (NaN: not an active rig)",
+        |r| r.summary().winch.map_or(f64::NAN, |w| w.saturated_s);
     Fell = "fell", "–", Summary, Lower,
         "1 when the robot fell", |r| if r.summary().fell { 1.0 } else { 0.0 };
     DurationS = "duration_s", "s", Summary, Neither,
@@ -492,6 +506,7 @@ pub fn markdown_table() -> String {
             Source::Series => "series",
             Source::Rope => "series (rig only)",
             Source::Reward => "reward sum",
+            Source::Winch => "summary (active rig only)",
         };
         out.push_str(&format!(
             "| `{}` | {} | {} | {better} | {from} |\n",
@@ -560,19 +575,35 @@ mod tests {
             duration_s: Some(2.5),
             ..RunOptions::default()
         };
-        for (name, rig) in [
-            ("magnecko-moon-rig-walk", true),
-            ("magnecko-moon-ideal-walk", false),
+        let active = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios/magnecko-moon-rig-walk-active.toml");
+        for (name, rig, winch) in [
+            ("magnecko-moon-rig-walk", true, false),
+            ("magnecko-moon-ideal-walk", false, false),
+            ("magnecko-moon-rig-walk-active", true, true),
         ] {
-            let scenario = Scenario::builtin(name).expect("builtin");
+            let scenario = if winch {
+                Scenario::load(&active, &[]).expect("shipped scenario")
+            } else {
+                Scenario::builtin(name).expect("builtin")
+            };
             let result = run_scenario(&scenario, &opts).expect("runs");
             let figures = Figures::of_run(&scenario, &result);
             for spec in FIGURES {
                 let v = figures.get(spec.figure);
-                if rig || spec.source != Source::Rope {
+                let expected = match spec.source {
+                    Source::Rope => rig,
+                    Source::Winch => winch,
+                    _ => true,
+                };
+                if expected {
                     assert!(v.is_finite(), "{name}: {} = {v}", spec.name);
                 } else {
-                    assert!(v.is_nan(), "{name}: {} = {v} without a rope", spec.name);
+                    assert!(
+                        v.is_nan(),
+                        "{name}: {} = {v} without a rope or winch",
+                        spec.name
+                    );
                 }
             }
         }

@@ -86,6 +86,8 @@ pub struct Environments {
     /// Switches already off in the scenario are left out, and so is a
     /// switch that does not matter for the scenario's rig
     /// ([`rig::SwitchSpec::matters`]: `operator_noise` when no operator
+    /// pushes the gantry, a spring switch without springs, a winch switch
+    /// without the active offload;
     /// pushes the gantry). Then [`ALL_OFF`].
     pub ablations: Vec<(String, String, Scenario)>,
 }
@@ -131,7 +133,11 @@ pub fn environments(scenario: &Scenario) -> Result<Environments, GapError> {
         }
         let mut s = scenario.clone();
         switch.set(&mut s.rig.switches, false);
-        if !switch.matters(&scenario.rig.switches, &scenario.rig.gantry) {
+        if !switch.matters(
+            &scenario.rig.switches,
+            &scenario.rig.gantry,
+            scenario.rig.offload,
+        ) {
             continue; // e.g. no operator pushes the gantry: the same run again
         }
         ablations.push((
@@ -398,10 +404,22 @@ mod tests {
         .expect("builtin scenario");
         let envs = environments(&scenario).expect("a rig scenario");
         let names: Vec<&str> = envs.ablations.iter().map(|a| a.0.as_str()).collect();
-        let mut expected: Vec<&str> = rig::SWITCHES.iter().map(|s| s.name).collect();
+        // every switch of the spring rig: all but the active offload's
+        let springs: Vec<&rig::SwitchSpec> = rig::SWITCHES
+            .iter()
+            .filter(|s| {
+                s.matters(
+                    &scenario.rig.switches,
+                    &scenario.rig.gantry,
+                    rig::OffloadKind::Springs,
+                )
+            })
+            .collect();
+        assert_eq!(springs.len(), rig::SWITCHES.len() - 6);
+        let mut expected: Vec<&str> = springs.iter().map(|s| s.name).collect();
         expected.push(ALL_OFF);
         assert_eq!(names, expected);
-        for ((name, label, s), spec) in envs.ablations.iter().zip(rig::SWITCHES) {
+        for ((name, label, s), spec) in envs.ablations.iter().zip(springs) {
             assert_eq!(label, spec.label, "{name}");
             assert!(
                 !spec.get(&s.rig.switches),
@@ -418,5 +436,34 @@ mod tests {
         .expect("builtin scenario");
         let envs = environments(&off).expect("a rig scenario");
         assert!(envs.ablations.iter().all(|a| a.0 != "guide_friction"));
+        // The active rig ablates the winch's imperfections and the shared
+        // ones, not the springs'.
+        let active = Scenario::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("scenarios/magnecko-moon-rig-walk-active.toml"),
+            &[],
+        )
+        .expect("shipped scenario");
+        let envs = environments(&active).expect("a rig scenario");
+        let names: Vec<&str> = envs.ablations.iter().map(|a| a.0.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "guide_friction",
+                "rope_elasticity",
+                "gantry_lag",
+                "operator_noise",
+                "parasitic_mass",
+                "off_vertical",
+                "load_cell_noise",
+                "load_cell_offset",
+                "load_cell_filter",
+                "control_delay",
+                "current_loop_lag",
+                "motor_saturation",
+                "legs_feel_earth_gravity",
+                ALL_OFF
+            ]
+        );
     }
 }

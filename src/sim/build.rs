@@ -298,9 +298,27 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
             required_offload_n,
             legs.rope_share,
         );
+        if params.offload == rig::params::OffloadKind::Active
+            && params.tension_control.set_point_n.is_none()
+        {
+            // the set point the target gravity requires for the robot as
+            // rigged, the rope's share of it (docs/rig-models.md)
+            let set_point_n = required_offload_n * legs.rope_share;
+            params.tension_control.set_point_n = Some(set_point_n);
+            notes.push(format!(
+                "active offload: tension set point {set_point_n:.1} N, what the target gravity requires for the robot as rigged"
+            ));
+        }
         let pull_n = match params.offload {
             rig::params::OffloadKind::Counterweight => {
                 params.counterweight.mass_kg * params.counterweight.gravity_mps2
+            }
+            rig::params::OffloadKind::Active => {
+                params
+                    .tension_control
+                    .set_point_n
+                    .unwrap_or(required_offload_n)
+                    / legs.rope_share.max(1e-9)
             }
             _ => params.spring.rated_total_force_n() / legs.rope_share.max(1e-9),
         };

@@ -281,6 +281,11 @@ pub struct PhysicsStats {
     pub max_geometric_vertical_error_n: f64,
     /// Largest |offload error| (required offload − vertical force), N.
     pub max_abs_offload_error_n: f64,
+    /// The active offload's winch after the last physics step (its
+    /// totals: energy drawn, saturations); `None` for another offload.
+    pub winch: Option<rig::system::WinchOutput>,
+    /// When the winch's motor first saturated, s.
+    pub winch_first_saturation_s: Option<f64>,
     /// Wall-clock time spent in `Rig::step`, s (timing only).
     pub rig_wall_s: f64,
 }
@@ -299,6 +304,8 @@ impl Default for PhysicsStats {
             max_radial_error_n: 0.0,
             max_geometric_vertical_error_n: 0.0,
             max_abs_offload_error_n: 0.0,
+            winch: None,
+            winch_first_saturation_s: None,
             rig_wall_s: 0.0,
         }
     }
@@ -463,6 +470,17 @@ impl RigCoupling {
             .max(out.vertical_error_n.abs());
         let offload_error_n = self.required_offload_n - f.z;
         stats.max_abs_offload_error_n = stats.max_abs_offload_error_n.max(offload_error_n.abs());
+        if out.winch.is_some() {
+            stats.winch = out.winch;
+            if stats.winch_first_saturation_s.is_none()
+                && out
+                    .events
+                    .iter()
+                    .any(|e| matches!(e, rig::RigEvent::MotorSaturation { .. }))
+            {
+                stats.winch_first_saturation_s = Some(t_s);
+            }
+        }
         self.last_rig = Some(RigSample {
             output: out,
             attachment_world_m: p,

@@ -18,6 +18,10 @@
 //!   vertical force|, `max_abs_offload_error_n` = |required offload − vertical
 //!   force|, offload = vertical rope force on the robot): over every physics
 //!   step; 0 without rig;
+//! - `winch` (active offload only): the motor's electrical energy drawn
+//!   (regeneration not fed back) and its mean power over the run, the
+//!   number of saturation onsets, the time at the limit and the first
+//!   onset;
 //! - `effective_gravity_mps2` = mean over the physics steps of the vertical
 //!   load of the floor on the feet, divided by the rigged mass;
 //! - settled figures (`settled_*`, the walk criterion of docs/controllers.md):
@@ -126,6 +130,10 @@ pub struct Summary {
     pub target_gravity_mps2: f64,
     /// Total mass of the robot as simulated, kg.
     pub rigged_mass_kg: f64,
+    /// The active offload's winch (`rig.offload = "active"` only; absent
+    /// from `summary.json` otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub winch: Option<WinchSummary>,
     /// Physics steps per wall-clock second (timing).
     #[serde(skip)]
     pub steps_per_s: f64,
@@ -140,6 +148,25 @@ pub struct Summary {
     pub wall_time_split_s: WallTimeSplit,
     /// Set when the run stopped early.
     pub blow_up: Option<BlowUpSummary>,
+}
+
+/// What the active offload's winch did over a run (`summary.json`'s
+/// `winch`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WinchSummary {
+    /// The tension controller's set point, N.
+    pub set_point_n: f64,
+    /// Electrical energy the motor drew (regeneration not fed back), J.
+    pub energy_drawn_j: f64,
+    /// Mean electrical power drawn, W (`energy_drawn_j` / duration).
+    pub mean_electrical_power_w: f64,
+    /// How often the motor reached its torque or speed limit (onsets; each
+    /// one is a `motor_saturation` event of the rig).
+    pub saturations: u64,
+    /// Time spent at the limit, s.
+    pub saturated_s: f64,
+    /// When it first saturated, s; `null` when it never did.
+    pub first_saturation_s: Option<f64>,
 }
 
 /// The machine-dependent part of a run's summary: `timing.json`.
@@ -391,6 +418,18 @@ impl SummaryAccumulator {
             effective_gravity_mps2: ground_mean_n / sim.rigged_mass_kg(),
             target_gravity_mps2: sim.target_gravity_mps2(),
             rigged_mass_kg: sim.rigged_mass_kg(),
+            winch: stats.winch.map(|w| WinchSummary {
+                set_point_n: w.set_point_n,
+                energy_drawn_j: w.energy_drawn_j,
+                mean_electrical_power_w: if duration_s > 0.0 {
+                    w.energy_drawn_j / duration_s
+                } else {
+                    0.0
+                },
+                saturations: w.saturations,
+                saturated_s: w.saturated_s,
+                first_saturation_s: stats.winch_first_saturation_s,
+            }),
             steps_per_s: stats.steps as f64 / wall_s,
             real_time_factor: duration_s / wall_s,
             wall_time_s: wall_s,

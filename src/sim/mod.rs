@@ -41,7 +41,7 @@ use crate::scenario::Scenario;
 
 pub use build::{BuiltSim, build_sim};
 pub use coupled::{BlowUpCause, BlowUpLimits, CoupledSim, RigCoupling, RigSample, StepRecord};
-pub use metrics::Summary;
+pub use metrics::{Summary, WinchSummary};
 
 /// Name of the summary file a run writes into its output folder.
 pub const SUMMARY_FILE: &str = "summary.json";
