@@ -25,7 +25,7 @@ pub use crate::engine::FootContact;
 use crate::engine::rapier::{RapierEngine, RapierJoints, RapierSettings};
 use crate::engine::reduced::ReducedArticulation;
 use crate::engine::{Engine, EngineError, EngineSetup, ExternalForce, JointDrive};
-use crate::model::{ModelError, RobotModel};
+use crate::model::{JointActuation, ModelError, RobotModel};
 use crate::range::{ParamRange, RangeError};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -43,6 +43,16 @@ pub enum WorldError {
     /// A parameter was out of range.
     #[error("world parameter {0}")]
     OutOfRange(#[from] RangeError),
+    /// A joint's own actuation value (`Joint::actuation`) is out of range.
+    #[error("joint `{joint}`: {name} = {value} is out of range (allowed: finite and >= 0)")]
+    JointActuation {
+        /// The joint.
+        joint: String,
+        /// Which value.
+        name: &'static str,
+        /// The value.
+        value: f64,
+    },
     /// A link with non-positive mass cannot be simulated.
     #[error(
         "link `{0}` has non-positive mass after merging fixed joints; load it through `urdf` to repair it"
@@ -216,6 +226,9 @@ pub struct RobotWorld {
     params: WorldParams,
     /// Effort limit of each joint (N m or N; infinite: none), model order.
     effort_nm: Vec<f64>,
+    /// Each joint's own actuation values, with the actuator's scalars filled
+    /// in where the model gives none, model order.
+    joint_actuation: Vec<JointActuation>,
     command: JointCommand,
     /// Per-step drive buffer handed to the engine.
     drives: Vec<JointDrive>,
@@ -266,12 +279,53 @@ impl RobotWorld {
         };
         let engine = engine_for(&params, &setup)?;
         let effort_nm: Vec<f64> = model.actuated_joints().map(|j| j.limits.effort).collect();
+        let act = params.actuator;
+        let joint_actuation: Vec<JointActuation> = model
+            .actuated_joints()
+            .map(|j| {
+                let a = j.actuation;
+                JointActuation {
+                    armature_kgm2: Some(a.armature_kgm2.unwrap_or(act.armature_kgm2)),
+                    coulomb_friction_nm: Some(
+                        a.coulomb_friction_nm.unwrap_or(act.coulomb_friction_nm),
+                    ),
+                    viscous_friction_nms_per_rad: Some(
+                        a.viscous_friction_nms_per_rad
+                            .unwrap_or(act.viscous_friction_nms_per_rad),
+                    ),
+                    ..a
+                }
+            })
+            .collect();
+        for (j, a) in model.actuated_joints().zip(&joint_actuation) {
+            for (name, v) in [
+                ("armature_kgm2", a.armature_kgm2),
+                ("coulomb_friction_nm", a.coulomb_friction_nm),
+                (
+                    "viscous_friction_nms_per_rad",
+                    a.viscous_friction_nms_per_rad,
+                ),
+                ("kp_nm_per_rad", a.kp_nm_per_rad),
+                ("kd_nms_per_rad", a.kd_nms_per_rad),
+            ] {
+                if let Some(v) = v
+                    && !(v.is_finite() && v >= 0.0)
+                {
+                    return Err(WorldError::JointActuation {
+                        joint: j.name.clone(),
+                        name,
+                        value: v,
+                    });
+                }
+            }
+        }
         let n = effort_nm.len();
         let mut world = Self {
             engine,
             model,
             params,
             effort_nm,
+            joint_actuation,
             command: JointCommand::new(q0_rad.to_vec(), vec![0.0; n]),
             drives: vec![JointDrive::default(); n],
             torque_nm: vec![0.0; n],
@@ -546,14 +600,15 @@ impl RobotWorld {
         let act = self.params.actuator;
         let q = self.q_rad[k];
         let qd = self.qd_radps[k];
-        let (kp, kd) = self.command.gains(k, &act);
+        let (kp, kd) = self.gains(k);
         let qt = self.command.q_target_rad[k];
         let ff = self.command.tau_ff_nm[k];
         let effort = self.effort_nm[k];
+        let joint = &self.joint_actuation[k];
         let friction = friction_torque_nm(
             qd,
-            act.coulomb_friction_nm,
-            act.viscous_friction_nms_per_rad,
+            joint.coulomb_friction_nm.unwrap_or(0.0),
+            joint.viscous_friction_nms_per_rad.unwrap_or(0.0),
             act.coulomb_smoothing_radps,
         );
         self.friction_nm[k] = friction;
@@ -583,16 +638,32 @@ impl RobotWorld {
         }
     }
 
+    /// Joint `k`'s PD gains: the command's per-joint gains, else the joint's
+    /// own (`Joint::actuation`, e.g. a scenario's actuator group), else the
+    /// actuator's scalars.
+    fn gains(&self, k: usize) -> (f64, f64) {
+        let joint = &self.joint_actuation[k];
+        let act = ActuatorParams {
+            kp_nm_per_rad: joint
+                .kp_nm_per_rad
+                .unwrap_or(self.params.actuator.kp_nm_per_rad),
+            kd_nms_per_rad: joint
+                .kd_nms_per_rad
+                .unwrap_or(self.params.actuator.kd_nms_per_rad),
+            ..self.params.actuator
+        };
+        self.command.gains(k, &act)
+    }
+
     /// After an implicit step: each joint's torque, the implicit part as the
     /// engine applied it (or, where it does not report it, the PD law on the
     /// end-of-step state it solved for) plus the feed-forward left as a force.
     fn implicit_torques(&mut self) {
-        let act = self.params.actuator;
         let reported = self
             .engine
             .applied_implicit_torques(self.params.dt_s, &mut self.implicit_nm);
         for k in 0..self.torque_nm.len() {
-            let (kp, kd) = self.command.gains(k, &act);
+            let (kp, kd) = self.gains(k);
             let ff = self.command.tau_ff_nm[k];
             self.torque_nm[k] = if reported {
                 let (_, rest_ff) = implicit_target_and_force(kp, 0.0, ff);

@@ -10,8 +10,8 @@
 use crate::actuator::{ActuatorModel, ActuatorParams};
 use crate::articulation::{RobotWorld, WorldError, WorldParams};
 use crate::model::{
-    CollisionShape, Frame, Geometry, Joint, JointKind, JointLimits, Link, RobotModel, Visual,
-    VisualGeometry,
+    CollisionShape, Frame, Geometry, Joint, JointActuation, JointKind, JointLimits, Link,
+    RobotModel, Visual, VisualGeometry,
 };
 use crate::power::{MotorParams, PowerParams};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -236,6 +236,7 @@ pub fn model() -> RobotModel {
             effort: 0.0,
             velocity: 0.0,
         },
+        actuation: JointActuation::default(),
     }];
     let limits = |k: usize| JointLimits {
         lower: Some(LIMITS_RAD[k].0),
@@ -311,6 +312,7 @@ pub fn model() -> RobotModel {
             parent_from_joint: origin,
             axis,
             limits: limits(k),
+            actuation: JointActuation::default(),
         };
         joints.push(mk(
             "hip_yaw",

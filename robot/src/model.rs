@@ -169,6 +169,33 @@ pub struct JointLimits {
     pub velocity: f64,
 }
 
+/// What a robot's own description says of one joint's drive, beyond its
+/// limits: armature, joint friction, PD gains and the motor behind it. Each
+/// `None` means "not given here": the world then uses the actuator's value
+/// for every joint (`ActuatorParams`, zero unless a robot supplies one), the
+/// power meter reports no winding loss without a motor. Filled from a URDF's
+/// `<dynamics damping friction>` and from a scenario's actuator groups
+/// (`[[robot.actuators]]`, docs/robot-models.md).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JointActuation {
+    /// Reflected rotor inertia on the joint coordinate, kg m² (≥ 0).
+    pub armature_kgm2: Option<f64>,
+    /// Coulomb friction τ_c, N m (≥ 0); URDF `<dynamics friction>`.
+    pub coulomb_friction_nm: Option<f64>,
+    /// Viscous friction b, N m s/rad (≥ 0); URDF `<dynamics damping>`.
+    pub viscous_friction_nms_per_rad: Option<f64>,
+    /// PD stiffness k_p, N m/rad (≥ 0): used when the command gives no
+    /// per-joint gain.
+    pub kp_nm_per_rad: Option<f64>,
+    /// PD damping k_d, N m s/rad (≥ 0): used when the command gives no
+    /// per-joint gain.
+    pub kd_nms_per_rad: Option<f64>,
+    /// The motor behind the joint's gearbox, for the power meter's winding
+    /// loss; `None`: not configured.
+    pub motor: Option<crate::power::MotorParams>,
+}
+
 /// A joint between a parent and a child link.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Joint {
@@ -186,6 +213,10 @@ pub struct Joint {
     pub axis: Unit<Vector3<f64>>,
     /// Limits.
     pub limits: JointLimits,
+    /// Armature, friction, gains and motor as the robot's description gives
+    /// them (default: none given).
+    #[serde(default)]
+    pub actuation: JointActuation,
 }
 
 impl Joint {
@@ -720,6 +751,7 @@ mod tests {
                 effort: 1.0,
                 velocity: 1.0,
             },
+            actuation: JointActuation::default(),
         };
         RobotModel::new(
             "t",

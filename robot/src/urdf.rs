@@ -15,8 +15,8 @@
 //! | `<visual>` with missing or unknown geometry | skipped with a warning; the others become [`Visual`]s (drawing only; meshes resolved like collision meshes, `path: None` when not found) |
 
 use crate::model::{
-    CollisionShape, Frame, Geometry, Joint, JointKind, JointLimits, Link, ModelError, RobotModel,
-    Visual, VisualGeometry,
+    CollisionShape, Frame, Geometry, Joint, JointActuation, JointKind, JointLimits, Link,
+    ModelError, RobotModel, Visual, VisualGeometry,
 };
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
 use std::fmt;
@@ -54,6 +54,18 @@ pub enum UrdfError {
         element: String,
         /// What is missing.
         what: String,
+    },
+    /// A number parsed but lies outside its allowed range.
+    #[error("{element}: attribute `{attribute}` = {value} is out of range; allowed {allowed}")]
+    OutOfRange {
+        /// Where.
+        element: String,
+        /// Attribute name.
+        attribute: String,
+        /// The value.
+        value: f64,
+        /// The allowed range, with its unit.
+        allowed: &'static str,
     },
     /// A number could not be parsed.
     #[error(
@@ -452,6 +464,7 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
         origin: Isometry3<f64>,
         axis: Vector3<f64>,
         limits: JointLimits,
+        actuation: JointActuation,
     }
     let mut raw_joints = Vec::new();
     for j in robot.children().filter(|c| c.has_tag_name("joint")) {
@@ -526,6 +539,35 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
                 });
             }
         }
+        // <dynamics damping friction>: viscous and Coulomb joint friction; a
+        // moving joint without it has none (zero, never another robot's)
+        let mut actuation = JointActuation::default();
+        if kind != JointKind::Fixed {
+            let dynamics = child(j, "dynamics");
+            let read = |attr: &str| -> Result<f64, UrdfError> {
+                let v = match dynamics {
+                    Some(d) => num(d, attr, &el)?.unwrap_or(0.0),
+                    None => 0.0,
+                };
+                if v.is_finite() && v >= 0.0 {
+                    Ok(v)
+                } else {
+                    Err(UrdfError::OutOfRange {
+                        element: el.clone(),
+                        attribute: format!("dynamics {attr}"),
+                        value: v,
+                        allowed: if attr == "damping" {
+                            "[0, ∞) N m s/rad"
+                        } else {
+                            "[0, ∞) N m"
+                        },
+                    })
+                }
+            };
+            actuation.viscous_friction_nms_per_rad = Some(read("damping")?);
+            actuation.coulomb_friction_nm = Some(read("friction")?);
+            actuation.armature_kgm2 = Some(0.0);
+        }
         raw_joints.push(RawJoint {
             name: name.into(),
             kind,
@@ -538,6 +580,7 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
                 Vector3::x()
             },
             limits,
+            actuation,
         });
     }
 
@@ -740,6 +783,7 @@ pub fn parse_urdf(text: &str, base_dir: Option<&Path>) -> Result<LoadedUrdf, Urd
             parent_from_joint: j.origin,
             axis: Unit::new_normalize(j.axis),
             limits: j.limits,
+            actuation: j.actuation,
         });
     }
     let frames: Vec<Frame> = Vec::new();

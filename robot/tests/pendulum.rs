@@ -46,6 +46,7 @@ fn pendulum() -> (RobotModel, f64) {
             effort: f64::INFINITY,
             velocity: f64::INFINITY,
         },
+        actuation: Default::default(),
     };
     let model = RobotModel::new("pendulum", vec![base, rod], vec![j], vec![], vec![0.0]).unwrap();
     let i_pivot = ic[(0, 0)] + m * (0.5 * l) * (0.5 * l);

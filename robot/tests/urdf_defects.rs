@@ -163,3 +163,61 @@ fn negative_mass_and_bad_structure_are_typed_errors() {
     let e = parse_urdf(&robot(&format!("{BASE}{bad}"), JOINT), None).unwrap_err();
     assert!(matches!(e, UrdfError::BadNumber { .. }), "{e}");
 }
+
+const INERTIAL_LEG: &str = r#"<inertial><mass value="0.3"/><inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+
+/// `<dynamics damping friction>` is read per joint; a joint without it gets
+/// zero friction and zero armature, never another robot's; a negative value
+/// is a typed error. The world applies each joint's own friction: with the
+/// leg turning at q̇ and no gains, the friction torque is −(τ_c sat(q̇/ω_c) + b q̇).
+#[test]
+fn urdf_dynamics_is_read_per_joint_and_applied_by_the_world() {
+    let leg2 = r#"<link name="leg2"><inertial><mass value="0.3"/><inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>"#;
+    let joints = format!(
+        r#"{}<joint name="hip2" type="revolute"><parent link="base"/><child link="leg2"/>
+  <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="5"/>
+  <dynamics damping="0.3" friction="0.2"/></joint>"#,
+        JOINT
+    );
+    let text = robot(&format!("{BASE}{}{leg2}", leg(INERTIAL_LEG, "")), &joints);
+    let model = parse_urdf(&text, None).unwrap().model;
+    let hip = &model.joints[0].actuation;
+    let hip2 = &model.joints[1].actuation;
+    assert_eq!(hip.viscous_friction_nms_per_rad, Some(0.0));
+    assert_eq!(hip.coulomb_friction_nm, Some(0.0));
+    assert_eq!(hip.armature_kgm2, Some(0.0));
+    assert_eq!(hip.motor, None);
+    assert_eq!(hip2.viscous_friction_nms_per_rad, Some(0.3));
+    assert_eq!(hip2.coulomb_friction_nm, Some(0.2));
+
+    let mut w = RobotWorld::new(
+        &model,
+        WorldParams {
+            fixed_base: true,
+            floor: false,
+            ..WorldParams::default()
+        },
+        Isometry3::translation(0.0, 0.0, 0.5),
+        &model.default_q,
+    )
+    .unwrap();
+    let qd = [1.0, 2.0];
+    w.set_velocity(nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros(), &qd)
+        .unwrap();
+    w.step().unwrap();
+    let omega_c = WorldParams::default().actuator.coulomb_smoothing_radps;
+    let f = w.joint_friction_torques();
+    assert_eq!(f[0], 0.0);
+    let expected = -(0.2 * (2.0_f64 / omega_c).clamp(-1.0, 1.0) + 0.3 * 2.0);
+    assert!((f[1] - expected).abs() < 1e-12, "{} vs {expected}", f[1]);
+
+    let bad = joints.replace(r#"damping="0.3""#, r#"damping="-0.3""#);
+    let text = robot(&format!("{BASE}{}{leg2}", leg(INERTIAL_LEG, "")), &bad);
+    match parse_urdf(&text, None) {
+        Err(e @ UrdfError::OutOfRange { .. }) => assert_eq!(
+            e.to_string(),
+            "joint `hip2`: attribute `dynamics damping` = -0.3 is out of range; allowed [0, ∞) N m s/rad"
+        ),
+        other => panic!("expected OutOfRange, got {other:?}"),
+    }
+}

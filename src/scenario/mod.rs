@@ -17,6 +17,7 @@
 //! field path, and the allowed range or the expected fields. The fields,
 //! units, defaults and ranges are listed in `docs/scenarios.md`.
 
+pub mod actuators;
 mod builtin;
 mod calibration;
 pub mod command;

@@ -10,6 +10,7 @@ use nalgebra::{Point3, Vector3};
 use robot::magnecko;
 use robot::model::RobotModel;
 
+use super::actuators::ActuatorGroup;
 use super::{BuiltinRobot, Environment, RobotModel as ScenarioRobot, Scenario};
 
 /// A scenario field whose robot model cannot be built, and why.
@@ -59,6 +60,11 @@ pub fn robot_model_with_notes(
             (loaded.model, false)
         }
     };
+    if scenario.robot.actuators.is_empty() && builtin {
+        apply_profile(&magnecko_profile(), &mut model)?;
+    } else {
+        apply_profile(&scenario.robot.actuators, &mut model)?;
+    }
     for (i, name) in scenario.robot.remove_links.iter().enumerate() {
         model
             .remove_link(name)
@@ -102,6 +108,32 @@ pub fn robot_model_with_notes(
         ));
     }
     Ok((model, builtin, notes))
+}
+
+/// The built-in Magnecko's own profile, in the scenario's
+/// `[[robot.actuators]]` format (`assets/profiles/magnecko.toml`).
+pub fn magnecko_profile() -> Vec<ActuatorGroup> {
+    #[derive(serde::Deserialize)]
+    struct Fragment {
+        robot: Robot,
+    }
+    #[derive(serde::Deserialize)]
+    struct Robot {
+        actuators: Vec<ActuatorGroup>,
+    }
+    let text = include_str!("../../assets/profiles/magnecko.toml");
+    match toml::from_str::<Fragment>(text) {
+        Ok(f) => f.robot.actuators,
+        // a constant file of this crate: a failure is a programming error
+        // that the profile's own test catches
+        Err(e) => unreachable!("assets/profiles/magnecko.toml is malformed: {e}"),
+    }
+}
+
+fn apply_profile(groups: &[ActuatorGroup], model: &mut RobotModel) -> Result<(), ModelBuildError> {
+    super::actuators::apply(groups, model).map_err(|e| build_error(e.field, e.message))?;
+    super::actuators::common_motor(model).map_err(|e| build_error(e.field, e.message))?;
+    Ok(())
 }
 
 /// `robot.initial_joint_pos_rad` into the model's default joint positions

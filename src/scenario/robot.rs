@@ -105,6 +105,15 @@ pub struct RobotParams {
     /// [0, 0, 0]; each component in [−2, 2]. The paper moved it to the new
     /// centre of mass after removing the battery.
     pub attachment_offset_m: [f64; 3],
+    /// `[[robot.actuators]]`: the robot profile's actuator groups, matched
+    /// by joint-name regular expressions (Isaac Lab's `joint_names_expr`):
+    /// gains, limits, armature, friction and motor per group
+    /// ([`super::actuators`], docs/robot-models.md). Default: none, so a
+    /// URDF robot keeps what its file gives (zero where it gives nothing)
+    /// and the built-in robot its own profile
+    /// (`assets/profiles/magnecko.toml`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub actuators: Vec<super::actuators::ActuatorGroup>,
     /// `[robot.contact]`: the feet's friction on the floor and the reduced
     /// engine's contact and joint-limit solver settings, the robot crate's
     /// `ContactParams` as it is. Every field defaults to the robot crate's
@@ -128,6 +137,7 @@ impl Default for RobotParams {
             feet: None,
             attachment_link: None,
             attachment_offset_m: [0.0; 3],
+            actuators: Vec::new(),
             contact: robot::ContactParams::default(),
         }
     }
@@ -262,6 +272,7 @@ impl RobotParams {
             }
         }
         check_offset(c, "robot.attachment_offset_m", self.attachment_offset_m);
+        super::actuators::check(&self.actuators, c);
         for (name, value, range) in self.contact.ranges() {
             c.range(&format!("robot.{name}"), value, &range);
         }

@@ -78,18 +78,27 @@ fn build_error(field: impl Into<String>, message: impl Into<String>) -> SimError
     }
 }
 
-/// What the robot's source supplies for its joints, as any robot's must: the
-/// built-in robot its own actuator and power values (`robot::magnecko`); a URDF
-/// robot what the URDF gives: no armature and no joint friction (its
-/// `<dynamics>` is not read), and no motor model, so the winding loss is not
-/// configured (docs/robot-models.md). The PD gains, policy rate and action
-/// scale come from `[controller]` in either case.
-pub fn robot_joint_params(scenario: &Scenario) -> (ActuatorParams, PowerParams) {
+/// What the robot's source supplies for all its joints, as any robot's must:
+/// the built-in robot its own actuator values (`robot::magnecko`), a URDF
+/// robot none (zero armature and friction unless the URDF's `<dynamics>` or
+/// the scenario's `[[robot.actuators]]` give them, per joint in
+/// `model`'s joints). The power meter's motor is the one the model's joints
+/// declare (the built-in robot's profile does, `assets/profiles/magnecko.toml`);
+/// without one the winding loss is not configured (docs/robot-models.md). The
+/// PD gains, policy rate and action scale come from `[controller]`.
+pub fn robot_joint_params(
+    scenario: &Scenario,
+    model: &RobotModel,
+) -> (ActuatorParams, PowerParams) {
+    let power = PowerParams {
+        eta_recup: 0.0,
+        motor: crate::scenario::actuators::common_motor(model)
+            .ok()
+            .flatten(),
+    };
     match scenario.robot.model() {
-        ScenarioRobot::Builtin(BuiltinRobot::Magnecko) => {
-            (magnecko::actuator_params(), magnecko::power_params())
-        }
-        ScenarioRobot::Urdf(_) => (ActuatorParams::default(), PowerParams::default()),
+        ScenarioRobot::Builtin(BuiltinRobot::Magnecko) => (magnecko::actuator_params(), power),
+        ScenarioRobot::Urdf(_) => (ActuatorParams::default(), power),
     }
 }
 
@@ -262,12 +271,21 @@ fn controller_for(
 
 /// Build everything a coupled run needs from `scenario`.
 pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
-    let (model, builtin, mut notes) = robot_model_with_notes(scenario)?;
+    let (mut model, builtin, mut notes) = robot_model_with_notes(scenario)?;
+    // gains written in `[controller]` win over a profile group's
+    for joint in &mut model.joints {
+        if scenario.controller.kp_nm_per_rad.is_some() {
+            joint.actuation.kp_nm_per_rad = None;
+        }
+        if scenario.controller.kd_nms_per_rad.is_some() {
+            joint.actuation.kd_nms_per_rad = None;
+        }
+    }
     let world_gravity_mps2 = scenario.environment.world_gravity_mps2();
     let target_gravity_mps2 = scenario.environment.target_gravity_mps2();
     let rigged_mass_kg = model.mass_properties().total_mass_kg;
     let c = &scenario.controller;
-    let (robot_actuator, robot_power) = robot_joint_params(scenario);
+    let (robot_actuator, robot_power) = robot_joint_params(scenario, &model);
     let actuator = ActuatorParams {
         model: c.actuator(),
         kp_nm_per_rad: c.kp_nm_per_rad(),
@@ -422,7 +440,8 @@ mod tests {
             urdf.display()
         );
         let scenario = Scenario::from_str(&text, "two-link.toml", &[]).unwrap();
-        let (actuator, power) = robot_joint_params(&scenario);
+        let (urdf_model, _) = robot_model(&scenario).unwrap();
+        let (actuator, power) = robot_joint_params(&scenario, &urdf_model);
         assert_eq!(actuator.armature_kgm2, 0.0);
         assert_eq!(actuator.coulomb_friction_nm, 0.0);
         assert_eq!(actuator.viscous_friction_nms_per_rad, 0.0);
@@ -441,7 +460,11 @@ mod tests {
         assert!(json["mean_winding_power_w"].is_null());
         // the built-in robot's motors are its own, and configured
         let magnecko = Scenario::builtin("magnecko-earth-walk").unwrap();
-        assert!(robot_joint_params(&magnecko).1.motor.is_some());
+        let (magnecko_model, _) = robot_model(&magnecko).unwrap();
+        assert_eq!(
+            robot_joint_params(&magnecko, &magnecko_model).1,
+            magnecko::power_params()
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
 }

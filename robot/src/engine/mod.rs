@@ -88,7 +88,8 @@ pub struct EngineSetup<'a> {
     pub floor: bool,
     /// Floor friction and the contact solver's settings.
     pub contact: ContactParams,
-    /// Reflected rotor inertia on every revolute joint (kg m²).
+    /// Reflected rotor inertia on every revolute joint whose model gives
+    /// none (`Joint::actuation.armature_kgm2`), kg m².
     pub armature_kgm2: f64,
 }
 

@@ -130,7 +130,12 @@ impl RapierEngine {
         };
         let joints = insert_joints(&mut physics, setup.model, &bodies, settings.joints)?;
         if settings.joints == RapierJoints::Multibody {
-            init_multibody(&mut physics, &joints, setup.q0_rad, setup.armature_kgm2);
+            let armature: Vec<f64> = setup
+                .model
+                .actuated_joints()
+                .map(|j| j.actuation.armature_kgm2.unwrap_or(setup.armature_kgm2))
+                .collect();
+            init_multibody(&mut physics, &joints, setup.q0_rad, &armature);
         }
         Ok(Self {
             physics,
@@ -310,13 +315,14 @@ fn insert_links(
         };
         let mut inertia = link.inertia_kgm2;
         // impulse joints: armature as extra inertia about the parent joint axis
-        if settings.joints == RapierJoints::Impulse && setup.armature_kgm2 > 0.0 {
+        if settings.joints == RapierJoints::Impulse {
             if let Some(j) = model
                 .parent_joint(i)
                 .filter(|j| j.kind != JointKind::Prismatic)
             {
                 let a = j.axis.into_inner();
-                inertia += setup.armature_kgm2 * a * a.transpose();
+                let armature = j.actuation.armature_kgm2.unwrap_or(setup.armature_kgm2);
+                inertia += armature * a * a.transpose();
             }
         }
         let m = glam_mat(&inertia);
@@ -437,7 +443,12 @@ fn insert_joints(
 
 /// The multibody's initial state: link poses from the joint coordinates q0,
 /// rapier's default joint damping removed, the armature on every joint DoF.
-fn init_multibody(physics: &mut PhysicsWorld, joints: &[SimJoint], q0_rad: &[f64], armature: f64) {
+fn init_multibody(
+    physics: &mut PhysicsWorld,
+    joints: &[SimJoint],
+    q0_rad: &[f64],
+    armature: &[f64],
+) {
     // multibody link poses come from the joint coordinates: set them to q0
     for (k, sj) in joints.iter().enumerate() {
         if let JointHandle::Multibody(h) = sj.handle {
@@ -458,8 +469,8 @@ fn init_multibody(physics: &mut PhysicsWorld, joints: &[SimJoint], q0_rad: &[f64
             mb.damping_mut().fill(0.0);
         }
     }
-    if armature > 0.0 {
-        for sj in joints {
+    for (sj, &armature) in joints.iter().zip(armature) {
+        if armature > 0.0 {
             if let JointHandle::Multibody(h) = sj.handle {
                 if let Some((mb, id)) = physics.multibody_joints.get_mut(h) {
                     let dof = mb.link(id).map(|l| l.assembly_id());

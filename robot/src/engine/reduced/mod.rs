@@ -229,7 +229,7 @@ fn tree(model: &RobotModel, base_dofs: usize, armature_kgm2: f64) -> Result<Tree
         armature.push(if j.kind == JointKind::Prismatic {
             0.0
         } else {
-            armature_kgm2
+            j.actuation.armature_kgm2.unwrap_or(armature_kgm2)
         });
         limits.push(if j.kind == JointKind::Continuous {
             (None, None)
