@@ -76,6 +76,50 @@ pub struct Scenario {
     /// `[calibration]`: inputs of `offload-twin calibrate` (see
     /// `docs/calibration.md`). Not used by runs.
     pub calibration: crate::calibrate::CalibrationParams,
+    /// Which spring values the file left to the build (`"auto"`), sized in
+    /// mode `rig` for the robot as rigged and the target gravity.
+    #[serde(skip)]
+    pub spring_sizing: SpringSizing,
+}
+
+/// `rig.spring.total_force_n = "auto"` and `rig.spring.coil_count = "auto"`:
+/// the spring values the coupled simulation sizes for the robot as rigged
+/// and the target gravity (`crate::sim::build`), in mode `rig`. In the file
+/// the string `"auto"` stands in the field's place; the rig crate's
+/// `SpringParams` keeps its default there until the build sets it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SpringSizing {
+    /// `total_force_n = "auto"`: the pack's total force is the required
+    /// offload m·(g_E − g_target) (times the rope's share when links are lifted).
+    pub total_force: bool,
+    /// `coil_count = "auto"`: the number of coils of the rating
+    /// `nominal_force_per_coil_n` nearest to that force (1 to 16); the run
+    /// states the residual.
+    pub coil_count: bool,
+}
+
+/// Take `rig.spring.total_force_n = "auto"` / `coil_count = "auto"` out of
+/// the document (so that the rig crate's parameters deserialize) and say
+/// which were there.
+fn take_spring_auto(doc: &mut toml_edit::DocumentMut) -> SpringSizing {
+    let mut sizing = SpringSizing::default();
+    let Some(spring) = doc
+        .get_mut("rig")
+        .and_then(|rig| rig.get_mut("spring"))
+        .and_then(|spring| spring.as_table_like_mut())
+    else {
+        return sizing;
+    };
+    for (key, flag) in [
+        ("total_force_n", &mut sizing.total_force),
+        ("coil_count", &mut sizing.coil_count),
+    ] {
+        if spring.get(key).and_then(|v| v.as_str()) == Some("auto") {
+            spring.remove(key);
+            *flag = true;
+        }
+    }
+    sizing
 }
 
 impl Scenario {
@@ -196,9 +240,12 @@ impl Scenario {
         overrides: &[String],
     ) -> Result<Scenario, ScenarioError> {
         let source = Source::parse(text, origin, overrides)?;
-        let deserializer = toml_edit::de::Deserializer::from(source.merged.clone());
+        let mut merged = source.merged.clone();
+        let spring_sizing = take_spring_auto(&mut merged);
+        let deserializer = toml_edit::de::Deserializer::from(merged);
         let mut scenario: Scenario = serde_path_to_error::deserialize(deserializer)
             .map_err(|e| source.deserialize_error(e))?;
+        scenario.spring_sizing = spring_sizing;
         // Paths given with --set are relative to the current folder.
         let base_for = |field: &str| -> PathBuf {
             match FieldPath::parse(field) {
@@ -273,6 +320,26 @@ impl Scenario {
                 _ => ("rig".to_owned(), error.to_string()),
             };
             c.push(field, message);
+        }
+        let spring = &self.rig.spring;
+        if self.spring_sizing.total_force && spring.nominal_force_per_coil_n.is_some() {
+            c.push(
+                "rig.spring.total_force_n",
+                format!(
+                    "\"auto\" has no effect with rig.spring.nominal_force_per_coil_n = {} N set \
+                     (the rated force is then coil_count × nominal_force_per_coil_n); \
+                     to size the pack from that rating, write coil_count = \"auto\" instead",
+                    validate::num(spring.nominal_force_per_coil_n.unwrap_or(0.0))
+                ),
+            );
+        }
+        if self.spring_sizing.coil_count && spring.nominal_force_per_coil_n.is_none() {
+            c.push(
+                "rig.spring.coil_count",
+                "\"auto\" picks the number of coils of a rating: give \
+                 rig.spring.nominal_force_per_coil_n (N per coil), or size the \
+                 total force with total_force_n = \"auto\"",
+            );
         }
         self.controller.check(&mut c, self.sim.dt_s);
         self.command.check(&mut c);
@@ -352,7 +419,30 @@ impl Scenario {
     /// The scenario as TOML with every default written out. Loading the
     /// text again gives the same scenario.
     pub fn to_toml_string(&self) -> Result<String, toml::ser::Error> {
-        toml::to_string_pretty(self)
+        let text = toml::to_string_pretty(self)?;
+        if self.spring_sizing == SpringSizing::default() {
+            return Ok(text);
+        }
+        // the spring values left to the build are written as the file gave
+        // them, "auto", not as the rig crate's defaults that stand in for them
+        let Ok(mut doc) = text.parse::<toml_edit::DocumentMut>() else {
+            return Ok(text);
+        };
+        if let Some(spring) = doc
+            .get_mut("rig")
+            .and_then(|rig| rig.get_mut("spring"))
+            .and_then(|spring| spring.as_table_like_mut())
+        {
+            for (key, auto) in [
+                ("total_force_n", self.spring_sizing.total_force),
+                ("coil_count", self.spring_sizing.coil_count),
+            ] {
+                if auto {
+                    spring.insert(key, toml_edit::value("auto"));
+                }
+            }
+        }
+        Ok(doc.to_string())
     }
 
     /// Control period, s: 1 / the controller's rate (a policy's

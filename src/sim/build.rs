@@ -148,6 +148,65 @@ pub fn gravity_warning(
     })
 }
 
+/// Most coils `rig.spring.coil_count = "auto"` may pick (the rig crate's
+/// range for `coil_count`).
+pub const MAX_AUTO_COILS: u32 = 16;
+
+/// Size the spring pack where the scenario wrote `"auto"` (mode `rig`):
+/// `total_force_n` becomes the rated force that offloads the rigged robot
+/// to the target gravity, F = m·(g_E − g_target)·s (`required_offload_n`
+/// times the rope's share s of it, 1 unless links are lifted ideally); `coil_count` becomes the
+/// whole number of coils of the rating `nominal_force_per_coil_n` nearest to
+/// it, n = round(F / F_coil) in [1, 16]. Returns the line the run prints:
+/// what was chosen and, for a coil count, the residual force and the
+/// effective gravity g_E − n·F_coil/(share·m) it leaves.
+pub fn size_spring(
+    sizing: crate::scenario::SpringSizing,
+    spring: &mut rig::spring::SpringParams,
+    required_offload_n: f64,
+    rope_share: f64,
+    rigged_mass_kg: f64,
+    target_gravity_mps2: f64,
+) -> Result<Option<String>, SimError> {
+    let needed_n = required_offload_n * rope_share;
+    if sizing.total_force {
+        spring.total_force_n = needed_n;
+        return Ok(Some(format!(
+            "rig.spring.total_force_n = auto: {needed_n:.1} N, the offload of {rigged_mass_kg:.2} kg \
+             as rigged to {target_gravity_mps2:.2} m/s²"
+        )));
+    }
+    if sizing.coil_count {
+        let Some(per_coil_n) = spring.nominal_force_per_coil_n else {
+            return Err(build_error(
+                "rig.spring.coil_count",
+                "\"auto\" needs rig.spring.nominal_force_per_coil_n",
+            ));
+        };
+        let exact = needed_n / per_coil_n;
+        if exact > f64::from(MAX_AUTO_COILS) + 0.5 {
+            return Err(build_error(
+                "rig.spring.coil_count",
+                format!(
+                    "\"auto\": the robot needs {needed_n:.1} N, {exact:.1} coils of {per_coil_n} N; \
+                     at most {MAX_AUTO_COILS} coils: choose a stronger rating"
+                ),
+            ));
+        }
+        let coils = (exact.round() as u32).clamp(1, MAX_AUTO_COILS);
+        spring.coil_count = coils;
+        let rated_n = f64::from(coils) * per_coil_n;
+        let g_eff = EARTH_GRAVITY_MPS2 - rated_n / (rope_share.max(1e-9) * rigged_mass_kg);
+        return Ok(Some(format!(
+            "rig.spring.coil_count = auto: {coils} coils of {per_coil_n} N = {rated_n:.1} N for the \
+             {needed_n:.1} N needed (residual {:+.1} N): {g_eff:.2} m/s² on the robot as rigged, \
+             target {target_gravity_mps2:.2}",
+            rated_n - needed_n
+        )));
+    }
+    Ok(None)
+}
+
 /// Base height at which the robot's lowest collision point, at its default
 /// joint positions, is [`DROP_CLEARANCE_M`] above the floor.
 fn standing_height_m(model: &RobotModel) -> Result<f64, SimError> {
@@ -332,6 +391,16 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     if scenario.environment.has_rig() {
         required_offload_n = rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2);
         let mut params = scenario.rig.clone();
+        if let Some(note) = size_spring(
+            scenario.spring_sizing,
+            &mut params.spring,
+            required_offload_n,
+            legs.rope_share,
+            rigged_mass_kg,
+            target_gravity_mps2,
+        )? {
+            notes.push(note);
+        }
         params.spring = spring_at_the_rope(&params, EARTH_GRAVITY_MPS2);
         params.spring = switches::spring_shortfall(
             params.switches.spring_shortfall,
@@ -466,5 +535,130 @@ mod tests {
             magnecko::power_params()
         );
         std::fs::remove_dir_all(&dir).ok();
+    }
+}
+
+#[cfg(test)]
+mod spring_sizing_tests {
+    use super::*;
+
+    fn rig_walk(overrides: &[&str]) -> Result<Scenario, crate::scenario::ScenarioError> {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        Scenario::builtin_with_overrides("magnecko-moon-rig-walk", &o)
+    }
+
+    #[test]
+    fn total_force_auto_offloads_the_robot_as_rigged_to_the_target() {
+        let scenario = rig_walk(&["rig.spring.total_force_n=auto"]).unwrap();
+        assert!(scenario.spring_sizing.total_force);
+        let built = build_sim(&scenario).unwrap();
+        let rated = built
+            .rig
+            .as_ref()
+            .unwrap()
+            .rig
+            .params()
+            .spring
+            .rated_total_force_n();
+        let expected = built.rigged_mass_kg * (EARTH_GRAVITY_MPS2 - built.target_gravity_mps2);
+        assert!((rated - expected).abs() < 1e-9, "{rated} vs {expected}");
+        assert!((rated - built.required_offload_n).abs() < 1e-9);
+        assert!(
+            built
+                .notes
+                .iter()
+                .any(|n| n.starts_with("rig.spring.total_force_n = auto")),
+            "{:?}",
+            built.notes
+        );
+        // sized exactly: no effective-gravity warning
+        assert!(
+            !built
+                .notes
+                .iter()
+                .any(|n| n.starts_with("warning: the rig leaves"))
+        );
+        // `check` writes the resolved scenario with "auto" kept, and it loads again
+        let text = scenario.to_toml_string().unwrap();
+        assert!(text.contains("total_force_n = \"auto\""), "{text}");
+        let again = Scenario::from_str(&text, "resolved.toml", &[]).unwrap();
+        assert_eq!(again.spring_sizing, scenario.spring_sizing);
+        // the default pack (117.2 N) for comparison is a different force
+        let default = build_sim(&rig_walk(&[]).unwrap()).unwrap();
+        let default_rated = default
+            .rig
+            .unwrap()
+            .rig
+            .params()
+            .spring
+            .rated_total_force_n();
+        assert_eq!(default_rated, 117.2);
+    }
+
+    #[test]
+    fn coil_count_auto_picks_the_nearest_count_of_the_rating_and_states_the_residual() {
+        let scenario = rig_walk(&[
+            "rig.spring.coil_count=auto",
+            "rig.spring.nominal_force_per_coil_n=20",
+        ])
+        .unwrap();
+        let built = build_sim(&scenario).unwrap();
+        let needed = built.required_offload_n;
+        let coils = built.rig.as_ref().unwrap().rig.params().spring.coil_count;
+        assert_eq!(coils, (needed / 20.0).round() as u32);
+        // nearest: no other count is closer
+        for other in 1..=16u32 {
+            assert!(
+                (f64::from(coils) * 20.0 - needed).abs()
+                    <= (f64::from(other) * 20.0 - needed).abs()
+            );
+        }
+        let note = built
+            .notes
+            .iter()
+            .find(|n| n.starts_with("rig.spring.coil_count = auto"))
+            .unwrap();
+        let residual = f64::from(coils) * 20.0 - needed;
+        assert!(
+            note.contains(&format!("residual {residual:+.1} N")),
+            "{note}"
+        );
+        // a rating too weak for 16 coils is refused at build, naming the field
+        let weak = rig_walk(&[
+            "rig.spring.coil_count=auto",
+            "rig.spring.nominal_force_per_coil_n=1",
+        ])
+        .unwrap();
+        match build_sim(&weak) {
+            Err(SimError::Build { field, message }) => {
+                assert_eq!(field, "rig.spring.coil_count");
+                assert!(message.contains("at most 16 coils"), "{message}");
+            }
+            Err(other) => panic!("expected a build error, got {other}"),
+            Ok(_) => panic!("expected a build error, got a built sim"),
+        }
+    }
+
+    #[test]
+    fn auto_without_a_rating_or_against_one_is_refused_at_load() {
+        let e = rig_walk(&["rig.spring.coil_count=auto"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("rig.spring.coil_count") && e.contains("nominal_force_per_coil_n"),
+            "{e}"
+        );
+        let e = rig_walk(&[
+            "rig.spring.total_force_n=auto",
+            "rig.spring.nominal_force_per_coil_n=20",
+        ])
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("rig.spring.total_force_n") && e.contains("has no effect"),
+            "{e}"
+        );
+        // any other string is still a type error
+        assert!(rig_walk(&["rig.spring.total_force_n=lots"]).is_err());
     }
 }
