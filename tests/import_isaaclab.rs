@@ -363,3 +363,36 @@ fn every_order_of_the_gains_gives_the_same_joints() {
     assert!(by_regex[1..].iter().all(|v| *v == 0.0), "{by_regex:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// env.yaml's actuator groups become the scenario's `[[robot.actuators]]`
+/// (armature and the simulation's effort limit, by the export's own
+/// `joint_names_expr`), and the loaded model carries them per joint.
+#[test]
+fn env_yaml_actuator_groups_become_the_robot_profile() {
+    let dir = temp("groups");
+    let out = import("env", &dir);
+    let text = std::fs::read_to_string(&out).expect("scenario");
+    assert!(
+        text.contains(
+            "[[robot.actuators]]\nname = \"legs\"\njoint_names_expr = [\".*_hip_joint\", \".*_knee_joint\"]\narmature_kgm2 = 0.01\neffort_limit_nm = 20.0\n"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("[[robot.actuators]]\nname = \"arm\"\njoint_names_expr = [\"arm_joint\"]\neffort_limit_nm = 5.0\n"),
+        "{text}"
+    );
+    let scenario = Scenario::load(&out, &[]).expect("loads");
+    let (model, _) = offload_twin::scenario::model::robot_model(&scenario).expect("model");
+    for j in model.actuated_joints() {
+        let (armature, effort) = if j.name == "arm_joint" {
+            (Some(0.0), 5.0) // the URDF's zero: the group gives none
+        } else {
+            (Some(0.01), 20.0)
+        };
+        assert_eq!(j.actuation.armature_kgm2, armature, "{}", j.name);
+        assert_eq!(j.limits.effort, effort, "{}", j.name);
+        assert_eq!(j.actuation.motor, None, "{}", j.name);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -135,6 +135,21 @@ pub fn resolve_table(
     Ok(out.into_iter().map(|o| o.map(|(_, v)| v)).collect())
 }
 
+/// One `[[robot.actuators]]` group the importer writes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileGroup {
+    /// The export's group name (`legs`), with `.1`, `.2` … when its joints
+    /// had different values and the group was split.
+    pub name: String,
+    /// The export's `joint_names_expr`, or, for a split group, its joints'
+    /// names (escaped).
+    pub joint_names_expr: Vec<String>,
+    /// Armature, kg·m² (`None`: the export gives none for these joints).
+    pub armature_kgm2: Option<f64>,
+    /// Effort limit in simulation, N·m (`None`: the URDF's).
+    pub effort_limit_nm: Option<f64>,
+}
+
 /// What the importer decided, by joint in robot order unless said otherwise.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -150,6 +165,9 @@ pub struct Plan {
     pub damping: Vec<f64>,
     /// Armature, robot order, kg·m² (`None`: the export gives none).
     pub armature: Option<Vec<f64>>,
+    /// The export's actuator groups as the scenario's `[[robot.actuators]]`
+    /// (armature and effort limit; empty when the export has none).
+    pub actuator_groups: Vec<ProfileGroup>,
     /// Action scale, policy order.
     pub action_scale: Vec<f64>,
     /// Action offset, policy order (`None`: the default positions).
@@ -335,6 +353,7 @@ pub fn plan(
     let mut damping = vec![None; n];
     let mut armature: Vec<Option<f64>> = vec![None; n];
     let mut implicit = true;
+    let mut actuator_groups = Vec::new();
     if let (Some(k), Some(d)) = (&export.stiffness, &export.damping) {
         stiffness = per_joint(k, &format!("{file} stiffness"), pj, ro, ids, true)?;
         damping = per_joint(d, &format!("{file} damping"), pj, ro, ids, true)?;
@@ -342,7 +361,7 @@ pub fn plan(
             "{file} does not say which actuator model the policy was trained with: Isaac Lab's implicit actuator assumed (unitree_rl_lab's robots use ImplicitActuatorCfg)"
         ));
         notes.push(format!(
-            "{file} gives no armature and no joint friction: zero (a URDF's <dynamics> is not read yet)"
+            "{file} gives no armature and no joint friction: zero armature, and the URDF's <dynamics> friction (zero where it gives none)"
         ));
     }
     for group in &export.actuators {
@@ -407,11 +426,48 @@ pub fn plan(
                 group.name, group.friction
             ));
         }
-        if group.effort_limit.is_some() {
-            notes.push(format!(
-                "actuator group `{}` effort limit {:?}: not imported; the URDF's effort limits apply",
-                group.name, group.effort_limit
-            ));
+        // the profile group(s): members with the same armature and effort
+        // limit share one; a group whose joints differ is split by value
+        let resolve =
+            |v: &Option<JointValues>, what: &str| -> Result<Vec<Option<f64>>, ImportError> {
+                match v {
+                    None => Ok(vec![None; names.len()]),
+                    Some(v) => per_joint(
+                        v,
+                        &format!("actuator group `{}` {what}", group.name),
+                        &names,
+                        &names,
+                        None,
+                        false,
+                    ),
+                }
+            };
+        let arm = resolve(&group.armature, "armature")?;
+        let effort = resolve(&group.effort_limit, "effort limit")?;
+        let mut parts: Vec<((Option<f64>, Option<f64>), Vec<String>)> = Vec::new();
+        for (k, name) in names.iter().enumerate() {
+            let key = (arm[k], effort[k]);
+            match parts.iter_mut().find(|(kk, _)| *kk == key) {
+                Some((_, members)) => members.push(name.clone()),
+                None => parts.push((key, vec![name.clone()])),
+            }
+        }
+        let split = parts.len() > 1;
+        for (i, ((armature_kgm2, effort_limit_nm), members)) in parts.into_iter().enumerate() {
+            actuator_groups.push(ProfileGroup {
+                name: if split {
+                    format!("{}.{}", group.name, i + 1)
+                } else {
+                    group.name.clone()
+                },
+                joint_names_expr: if split {
+                    members.iter().map(|m| regex::escape(m)).collect()
+                } else {
+                    group.joint_names_expr.clone()
+                },
+                armature_kgm2,
+                effort_limit_nm,
+            });
         }
     }
     let missing = |v: &[Option<f64>], what: &str| -> Result<Vec<f64>, ImportError> {
@@ -584,6 +640,7 @@ pub fn plan(
         stiffness,
         damping,
         armature,
+        actuator_groups,
         action_scale,
         action_offset,
         implicit,

@@ -180,6 +180,33 @@ pub fn write(
         &plan.initial_pos_rad,
     );
 
+    if !plan.actuator_groups.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n# {file} scene.robot.actuators as the robot profile (docs/robot-models.md): armature and\n\
+             # effort limit per group; the gains are [controller.policy]'s; joint friction is the URDF's\n\
+             # <dynamics> (PhysX's unitless friction is not imported); no motor model: no winding loss"
+        );
+        for g in &plan.actuator_groups {
+            let _ = writeln!(
+                s,
+                "[[robot.actuators]]\nname = {}\njoint_names_expr = [{}]",
+                toml_str(&g.name),
+                g.joint_names_expr
+                    .iter()
+                    .map(|e| toml_str(e))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            if let Some(a) = g.armature_kgm2 {
+                let _ = writeln!(s, "armature_kgm2 = {}", num(a));
+            }
+            if let Some(e) = g.effort_limit_nm {
+                let _ = writeln!(s, "effort_limit_nm = {}", num(e));
+            }
+        }
+    }
+
     let _ = writeln!(
         s,
         "\n[controller]\nkind = \"policy\"\nactuator = {}   # {}\nleg_gravity_compensation = \"none\"   # Isaac Lab trains without a gravity feed-forward",
@@ -276,21 +303,6 @@ pub fn write(
             "# env.yaml scene.robot.actuators, resolved by joint\nstiffness_nm_per_rad = {}\ndamping_nms_per_rad = {}",
             inline(&plan.stiffness),
             inline(&plan.damping)
-        );
-    }
-    if let Some(a) = &plan.armature
-        && a.iter().any(|v| *v != 0.0)
-    {
-        let _ = writeln!(
-            s,
-            "# env.yaml armature by joint (kg·m²): {}",
-            robot
-                .robot_order
-                .iter()
-                .zip(a)
-                .map(|(n, v)| format!("{n} {v}"))
-                .collect::<Vec<_>>()
-                .join(", ")
         );
     }
     let _ = writeln!(
