@@ -391,6 +391,8 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     if scenario.environment.has_rig() {
         required_offload_n = rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2);
         let mut params = scenario.rig.clone();
+        // sized after the hardware correction: "auto" is the pull at the rope
+        params.spring = spring_at_the_rope(&params, EARTH_GRAVITY_MPS2);
         if let Some(note) = size_spring(
             scenario.spring_sizing,
             &mut params.spring,
@@ -401,7 +403,6 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
         )? {
             notes.push(note);
         }
-        params.spring = spring_at_the_rope(&params, EARTH_GRAVITY_MPS2);
         params.spring = switches::spring_shortfall(
             params.switches.spring_shortfall,
             &params.spring,
