@@ -103,8 +103,11 @@ pub struct SpringSizing {
 /// which were there.
 fn take_spring_auto(doc: &mut toml_edit::DocumentMut) -> SpringSizing {
     let mut sizing = SpringSizing::default();
+    // TableLike::get_mut, not Item::get_mut: the latter inserts a missing key
     let Some(spring) = doc
+        .as_table_mut()
         .get_mut("rig")
+        .and_then(|rig| rig.as_table_like_mut())
         .and_then(|rig| rig.get_mut("spring"))
         .and_then(|spring| spring.as_table_like_mut())
     else {
@@ -429,7 +432,9 @@ impl Scenario {
             return Ok(text);
         };
         if let Some(spring) = doc
+            .as_table_mut()
             .get_mut("rig")
+            .and_then(|rig| rig.as_table_like_mut())
             .and_then(|rig| rig.get_mut("spring"))
             .and_then(|spring| spring.as_table_like_mut())
         {

@@ -25,9 +25,7 @@ use robot::{RobotWorld, WorldParams, magnecko};
 use super::SimError;
 use super::switches::{self, LinkLift};
 use crate::scenario::model::{self, lowest_point_z};
-use crate::scenario::{
-    BuiltinRobot, ControllerKind, EARTH_GRAVITY_MPS2, RobotModel as ScenarioRobot, Scenario,
-};
+use crate::scenario::{ControllerKind, EARTH_GRAVITY_MPS2, Scenario};
 
 /// Height above the floor at which the lowest collision point of a robot
 /// without a nominal standing height starts, m (1 mm: the feet settle at once).
@@ -78,28 +76,22 @@ fn build_error(field: impl Into<String>, message: impl Into<String>) -> SimError
     }
 }
 
-/// What the robot's source supplies for all its joints, as any robot's must:
-/// the built-in robot its own actuator values (`robot::magnecko`), a URDF
-/// robot none (zero armature and friction unless the URDF's `<dynamics>` or
-/// the scenario's `[[robot.actuators]]` give them, per joint in
-/// `model`'s joints). The power meter's motor is the one the model's joints
-/// declare (the built-in robot's profile does, `assets/profiles/magnecko.toml`);
-/// without one the winding loss is not configured (docs/robot-models.md). The
-/// PD gains, policy rate and action scale come from `[controller]`.
-pub fn robot_joint_params(
-    scenario: &Scenario,
-    model: &RobotModel,
-) -> (ActuatorParams, PowerParams) {
+/// What the robot's source supplies for all its joints: nothing beyond the
+/// joints' own values (`model`'s `Joint::actuation`: the built-in robot's
+/// profile `assets/profiles/magnecko.toml`, a URDF's `<dynamics>`, the
+/// scenario's `[[robot.actuators]]`), so a joint that none of them gives a
+/// value has zero armature and friction. The power meter's motor is the one
+/// the model's joints declare; without one the winding loss is not
+/// configured (docs/robot-models.md). The PD gains, policy rate and action
+/// scale come from `[controller]`.
+pub fn robot_joint_params(model: &RobotModel) -> (ActuatorParams, PowerParams) {
     let power = PowerParams {
         eta_recup: 0.0,
         motor: crate::scenario::actuators::common_motor(model)
             .ok()
             .flatten(),
     };
-    match scenario.robot.model() {
-        ScenarioRobot::Builtin(BuiltinRobot::Magnecko) => (magnecko::actuator_params(), power),
-        ScenarioRobot::Urdf(_) => (ActuatorParams::default(), power),
-    }
+    (ActuatorParams::default(), power)
 }
 
 /// The robot model as the scenario modifies it (before merging fixed
@@ -344,7 +336,7 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     let target_gravity_mps2 = scenario.environment.target_gravity_mps2();
     let rigged_mass_kg = model.mass_properties().total_mass_kg;
     let c = &scenario.controller;
-    let (robot_actuator, robot_power) = robot_joint_params(scenario, &model);
+    let (robot_actuator, robot_power) = robot_joint_params(&model);
     let actuator = ActuatorParams {
         model: c.actuator(),
         kp_nm_per_rad: c.kp_nm_per_rad(),
@@ -511,7 +503,7 @@ mod tests {
         );
         let scenario = Scenario::from_str(&text, "two-link.toml", &[]).unwrap();
         let (urdf_model, _) = robot_model(&scenario).unwrap();
-        let (actuator, power) = robot_joint_params(&scenario, &urdf_model);
+        let (actuator, power) = robot_joint_params(&urdf_model);
         assert_eq!(actuator.armature_kgm2, 0.0);
         assert_eq!(actuator.coulomb_friction_nm, 0.0);
         assert_eq!(actuator.viscous_friction_nms_per_rad, 0.0);
@@ -532,7 +524,7 @@ mod tests {
         let magnecko = Scenario::builtin("magnecko-earth-walk").unwrap();
         let (magnecko_model, _) = robot_model(&magnecko).unwrap();
         assert_eq!(
-            robot_joint_params(&magnecko, &magnecko_model).1,
+            robot_joint_params(&magnecko_model).1,
             magnecko::power_params()
         );
         std::fs::remove_dir_all(&dir).ok();
