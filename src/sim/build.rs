@@ -25,9 +25,7 @@ use robot::{RobotWorld, WorldParams, magnecko};
 use super::SimError;
 use super::switches::{self, LinkLift};
 use crate::scenario::model::{self, lowest_point_z};
-use crate::scenario::{
-    BuiltinRobot, ControllerKind, EARTH_GRAVITY_MPS2, RobotModel as ScenarioRobot, Scenario,
-};
+use crate::scenario::{ControllerKind, EARTH_GRAVITY_MPS2, Scenario};
 
 /// Height above the floor at which the lowest collision point of a robot
 /// without a nominal standing height starts, m (1 mm: the feet settle at once).
@@ -78,19 +76,22 @@ fn build_error(field: impl Into<String>, message: impl Into<String>) -> SimError
     }
 }
 
-/// What the robot's source supplies for its joints, as any robot's must: the
-/// built-in robot its own actuator and power values (`robot::magnecko`); a URDF
-/// robot what the URDF gives: no armature and no joint friction (its
-/// `<dynamics>` is not read), and no motor model, so the winding loss is not
+/// What the robot's source supplies for all its joints: nothing beyond the
+/// joints' own values (`model`'s `Joint::actuation`: the built-in robot's
+/// profile `assets/profiles/magnecko.toml`, a URDF's `<dynamics>`, the
+/// scenario's `[[robot.actuators]]`), so a joint that none of them gives a
+/// value has zero armature and friction. The power meter's motor is the one
+/// the model's joints declare; without one the winding loss is not
 /// configured (docs/robot-models.md). The PD gains, policy rate and action
-/// scale come from `[controller]` in either case.
-pub fn robot_joint_params(scenario: &Scenario) -> (ActuatorParams, PowerParams) {
-    match scenario.robot.model() {
-        ScenarioRobot::Builtin(BuiltinRobot::Magnecko) => {
-            (magnecko::actuator_params(), magnecko::power_params())
-        }
-        ScenarioRobot::Urdf(_) => (ActuatorParams::default(), PowerParams::default()),
-    }
+/// scale come from `[controller]`.
+pub fn robot_joint_params(model: &RobotModel) -> (ActuatorParams, PowerParams) {
+    let power = PowerParams {
+        eta_recup: 0.0,
+        motor: crate::scenario::actuators::common_motor(model)
+            .ok()
+            .flatten(),
+    };
+    (ActuatorParams::default(), power)
 }
 
 /// The robot model as the scenario modifies it (before merging fixed
@@ -137,6 +138,65 @@ pub fn gravity_warning(
             rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2)
         )
     })
+}
+
+/// Most coils `rig.spring.coil_count = "auto"` may pick (the rig crate's
+/// range for `coil_count`).
+pub const MAX_AUTO_COILS: u32 = 16;
+
+/// Size the spring pack where the scenario wrote `"auto"` (mode `rig`):
+/// `total_force_n` becomes the rated force that offloads the rigged robot
+/// to the target gravity, F = m·(g_E − g_target)·s (`required_offload_n`
+/// times the rope's share s of it, 1 unless links are lifted ideally); `coil_count` becomes the
+/// whole number of coils of the rating `nominal_force_per_coil_n` nearest to
+/// it, n = round(F / F_coil) in [1, 16]. Returns the line the run prints:
+/// what was chosen and, for a coil count, the residual force and the
+/// effective gravity g_E − n·F_coil/(share·m) it leaves.
+pub fn size_spring(
+    sizing: crate::scenario::SpringSizing,
+    spring: &mut rig::spring::SpringParams,
+    required_offload_n: f64,
+    rope_share: f64,
+    rigged_mass_kg: f64,
+    target_gravity_mps2: f64,
+) -> Result<Option<String>, SimError> {
+    let needed_n = required_offload_n * rope_share;
+    if sizing.total_force {
+        spring.total_force_n = needed_n;
+        return Ok(Some(format!(
+            "rig.spring.total_force_n = auto: {needed_n:.1} N, the offload of {rigged_mass_kg:.2} kg \
+             as rigged to {target_gravity_mps2:.2} m/s²"
+        )));
+    }
+    if sizing.coil_count {
+        let Some(per_coil_n) = spring.nominal_force_per_coil_n else {
+            return Err(build_error(
+                "rig.spring.coil_count",
+                "\"auto\" needs rig.spring.nominal_force_per_coil_n",
+            ));
+        };
+        let exact = needed_n / per_coil_n;
+        if exact > f64::from(MAX_AUTO_COILS) + 0.5 {
+            return Err(build_error(
+                "rig.spring.coil_count",
+                format!(
+                    "\"auto\": the robot needs {needed_n:.1} N, {exact:.1} coils of {per_coil_n} N; \
+                     at most {MAX_AUTO_COILS} coils: choose a stronger rating"
+                ),
+            ));
+        }
+        let coils = (exact.round() as u32).clamp(1, MAX_AUTO_COILS);
+        spring.coil_count = coils;
+        let rated_n = f64::from(coils) * per_coil_n;
+        let g_eff = EARTH_GRAVITY_MPS2 - rated_n / (rope_share.max(1e-9) * rigged_mass_kg);
+        return Ok(Some(format!(
+            "rig.spring.coil_count = auto: {coils} coils of {per_coil_n} N = {rated_n:.1} N for the \
+             {needed_n:.1} N needed (residual {:+.1} N): {g_eff:.2} m/s² on the robot as rigged, \
+             target {target_gravity_mps2:.2}",
+            rated_n - needed_n
+        )));
+    }
+    Ok(None)
 }
 
 /// Base height at which the robot's lowest collision point, at its default
@@ -262,12 +322,21 @@ fn controller_for(
 
 /// Build everything a coupled run needs from `scenario`.
 pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
-    let (model, builtin, mut notes) = robot_model_with_notes(scenario)?;
+    let (mut model, builtin, mut notes) = robot_model_with_notes(scenario)?;
+    // gains written in `[controller]` win over a profile group's
+    for joint in &mut model.joints {
+        if scenario.controller.kp_nm_per_rad.is_some() {
+            joint.actuation.kp_nm_per_rad = None;
+        }
+        if scenario.controller.kd_nms_per_rad.is_some() {
+            joint.actuation.kd_nms_per_rad = None;
+        }
+    }
     let world_gravity_mps2 = scenario.environment.world_gravity_mps2();
     let target_gravity_mps2 = scenario.environment.target_gravity_mps2();
     let rigged_mass_kg = model.mass_properties().total_mass_kg;
     let c = &scenario.controller;
-    let (robot_actuator, robot_power) = robot_joint_params(scenario);
+    let (robot_actuator, robot_power) = robot_joint_params(&model);
     let actuator = ActuatorParams {
         model: c.actuator(),
         kp_nm_per_rad: c.kp_nm_per_rad(),
@@ -314,7 +383,18 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     if scenario.environment.has_rig() {
         required_offload_n = rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2);
         let mut params = scenario.rig.clone();
+        // sized after the hardware correction: "auto" is the pull at the rope
         params.spring = spring_at_the_rope(&params, EARTH_GRAVITY_MPS2);
+        if let Some(note) = size_spring(
+            scenario.spring_sizing,
+            &mut params.spring,
+            required_offload_n,
+            legs.rope_share,
+            rigged_mass_kg,
+            target_gravity_mps2,
+        )? {
+            notes.push(note);
+        }
         params.spring = switches::spring_shortfall(
             params.switches.spring_shortfall,
             &params.spring,
@@ -440,7 +520,8 @@ mod tests {
             urdf.display()
         );
         let scenario = Scenario::from_str(&text, "two-link.toml", &[]).unwrap();
-        let (actuator, power) = robot_joint_params(&scenario);
+        let (urdf_model, _) = robot_model(&scenario).unwrap();
+        let (actuator, power) = robot_joint_params(&urdf_model);
         assert_eq!(actuator.armature_kgm2, 0.0);
         assert_eq!(actuator.coulomb_friction_nm, 0.0);
         assert_eq!(actuator.viscous_friction_nms_per_rad, 0.0);
@@ -459,7 +540,136 @@ mod tests {
         assert!(json["mean_winding_power_w"].is_null());
         // the built-in robot's motors are its own, and configured
         let magnecko = Scenario::builtin("magnecko-earth-walk").unwrap();
-        assert!(robot_joint_params(&magnecko).1.motor.is_some());
+        let (magnecko_model, _) = robot_model(&magnecko).unwrap();
+        assert_eq!(
+            robot_joint_params(&magnecko_model).1,
+            magnecko::power_params()
+        );
         std::fs::remove_dir_all(&dir).ok();
+    }
+}
+
+#[cfg(test)]
+mod spring_sizing_tests {
+    use super::*;
+
+    fn rig_walk(overrides: &[&str]) -> Result<Scenario, crate::scenario::ScenarioError> {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        Scenario::builtin_with_overrides("magnecko-moon-rig-walk", &o)
+    }
+
+    #[test]
+    fn total_force_auto_offloads_the_robot_as_rigged_to_the_target() {
+        let scenario = rig_walk(&["rig.spring.total_force_n=auto"]).unwrap();
+        assert!(scenario.spring_sizing.total_force);
+        let built = build_sim(&scenario).unwrap();
+        let rated = built
+            .rig
+            .as_ref()
+            .unwrap()
+            .rig
+            .params()
+            .spring
+            .rated_total_force_n();
+        let expected = built.rigged_mass_kg * (EARTH_GRAVITY_MPS2 - built.target_gravity_mps2);
+        assert!((rated - expected).abs() < 1e-9, "{rated} vs {expected}");
+        assert!((rated - built.required_offload_n).abs() < 1e-9);
+        assert!(
+            built
+                .notes
+                .iter()
+                .any(|n| n.starts_with("rig.spring.total_force_n = auto")),
+            "{:?}",
+            built.notes
+        );
+        // sized exactly: no effective-gravity warning
+        assert!(
+            !built
+                .notes
+                .iter()
+                .any(|n| n.starts_with("warning: the rig leaves"))
+        );
+        // `check` writes the resolved scenario with "auto" kept, and it loads again
+        let text = scenario.to_toml_string().unwrap();
+        assert!(text.contains("total_force_n = \"auto\""), "{text}");
+        let again = Scenario::from_str(&text, "resolved.toml", &[]).unwrap();
+        assert_eq!(again.spring_sizing, scenario.spring_sizing);
+        // the default pack (117.2 N) for comparison is a different force
+        let default = build_sim(&rig_walk(&[]).unwrap()).unwrap();
+        let default_rated = default
+            .rig
+            .unwrap()
+            .rig
+            .params()
+            .spring
+            .rated_total_force_n();
+        assert_eq!(default_rated, 117.2);
+    }
+
+    #[test]
+    fn coil_count_auto_picks_the_nearest_count_of_the_rating_and_states_the_residual() {
+        let scenario = rig_walk(&[
+            "rig.spring.coil_count=auto",
+            "rig.spring.nominal_force_per_coil_n=20",
+        ])
+        .unwrap();
+        let built = build_sim(&scenario).unwrap();
+        let needed = built.required_offload_n;
+        let coils = built.rig.as_ref().unwrap().rig.params().spring.coil_count;
+        assert_eq!(coils, (needed / 20.0).round() as u32);
+        // nearest: no other count is closer
+        for other in 1..=16u32 {
+            assert!(
+                (f64::from(coils) * 20.0 - needed).abs()
+                    <= (f64::from(other) * 20.0 - needed).abs()
+            );
+        }
+        let note = built
+            .notes
+            .iter()
+            .find(|n| n.starts_with("rig.spring.coil_count = auto"))
+            .unwrap();
+        let residual = f64::from(coils) * 20.0 - needed;
+        assert!(
+            note.contains(&format!("residual {residual:+.1} N")),
+            "{note}"
+        );
+        // a rating too weak for 16 coils is refused at build, naming the field
+        let weak = rig_walk(&[
+            "rig.spring.coil_count=auto",
+            "rig.spring.nominal_force_per_coil_n=1",
+        ])
+        .unwrap();
+        match build_sim(&weak) {
+            Err(SimError::Build { field, message }) => {
+                assert_eq!(field, "rig.spring.coil_count");
+                assert!(message.contains("at most 16 coils"), "{message}");
+            }
+            Err(other) => panic!("expected a build error, got {other}"),
+            Ok(_) => panic!("expected a build error, got a built sim"),
+        }
+    }
+
+    #[test]
+    fn auto_without_a_rating_or_against_one_is_refused_at_load() {
+        let e = rig_walk(&["rig.spring.coil_count=auto"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("rig.spring.coil_count") && e.contains("nominal_force_per_coil_n"),
+            "{e}"
+        );
+        let e = rig_walk(&[
+            "rig.spring.total_force_n=auto",
+            "rig.spring.nominal_force_per_coil_n=20",
+        ])
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("rig.spring.total_force_n") && e.contains("has no effect"),
+            "{e}"
+        );
+        // any other string is still a type error
+        assert!(rig_walk(&["rig.spring.total_force_n=lots"]).is_err());
     }
 }
