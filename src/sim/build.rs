@@ -383,8 +383,12 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
     if scenario.environment.has_rig() {
         required_offload_n = rigged_mass_kg * (EARTH_GRAVITY_MPS2 - target_gravity_mps2);
         let mut params = scenario.rig.clone();
-        // sized after the hardware correction: "auto" is the pull at the rope
-        params.spring = spring_at_the_rope(&params, EARTH_GRAVITY_MPS2);
+        // "auto" sizes the pull at the rope (a coil's rating is the spring's
+        // own force): no hardware correction then; a stated force is corrected
+        // for where it was measured
+        if !(scenario.spring_sizing.total_force || scenario.spring_sizing.coil_count) {
+            params.spring = spring_at_the_rope(&params, EARTH_GRAVITY_MPS2);
+        }
         if let Some(note) = size_spring(
             scenario.spring_sizing,
             &mut params.spring,
@@ -594,8 +598,10 @@ mod spring_sizing_tests {
         assert!(text.contains("total_force_n = \"auto\""), "{text}");
         let again = Scenario::from_str(&text, "resolved.toml", &[]).unwrap();
         assert_eq!(again.spring_sizing, scenario.spring_sizing);
-        // the default pack (117.2 N) for comparison is a different force
-        let default = build_sim(&rig_walk(&[]).unwrap()).unwrap();
+        // the default pack for comparison is a different force: the stated
+        // 117.2 N, a scale reading at the attachment, plus the hardware's weight
+        let default_scenario = rig_walk(&[]).unwrap();
+        let default = build_sim(&default_scenario).unwrap();
         let default_rated = default
             .rig
             .unwrap()
@@ -603,7 +609,10 @@ mod spring_sizing_tests {
             .params()
             .spring
             .rated_total_force_n();
-        assert_eq!(default_rated, 117.2);
+        assert_eq!(default_scenario.rig.spring.rated_total_force_n(), 117.2);
+        let at_rope = spring_at_the_rope(&default_scenario.rig, EARTH_GRAVITY_MPS2);
+        assert!((default_rated - at_rope.rated_total_force_n()).abs() < 1e-9);
+        assert!(default_rated > 117.2 && (default_rated - rated).abs() > 1.0);
     }
 
     #[test]
