@@ -33,6 +33,7 @@ fn paper(sim_model: SimModel) -> CalibrationProblem {
             force_per_coil_n: 58.6,
             installed_coils: 2,
             allowed_coil_counts: vec![],
+            catalogue: vec![],
         },
         earth_gravity_mps2: G_E,
         target_gravity_mps2: G_MOON,
@@ -59,6 +60,8 @@ fn paper(sim_model: SimModel) -> CalibrationProblem {
         },
         net_load_tolerance_n: None,
         com_offset_tolerance_m: None,
+        target_tolerance_n: 0.5,
+        notes: vec![],
     }
 }
 
@@ -293,4 +296,105 @@ fn nonsense_values_exit_2() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(needle), "{set}: {err}");
     }
+}
+
+fn calibrate_json(file: &str, sets: &[&str]) -> (Option<i32>, serde_json::Value, String) {
+    let exe = env!("CARGO_BIN_EXE_offload-twin");
+    let mut args = vec!["calibrate", file, "--json"];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let out = std::process::Command::new(exe)
+        .args(&args)
+        .output()
+        .expect("runs");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    (
+        out.status.code(),
+        v,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const MARS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/scenarios/paper-calibration-mars.toml"
+);
+
+/// Mars (3.73 m/s²) with the paper's 117.2 N springs: they pull 22 N too hard.
+/// The shipped scenario's best plan reaches the target load within 0.5 N
+/// (the residual read from the planner's output, checked against the plan's
+/// own masses and forces), exit 0.
+#[test]
+fn mars_with_the_paper_springs_reaches_the_target() {
+    let (code, v, err) = calibrate_json(MARS, &[]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(v["status"], "target_reached");
+    let num = |x: &serde_json::Value| x.as_f64().expect("number");
+    assert!((num(&v["shortfall_n"]) + 22.05).abs() < 0.01);
+    let best = &v["plans"][0];
+    let e = num(&best["net_load_error_n"]);
+    assert!(e.abs() < 0.5, "{e}");
+    assert!((num(&v["residual_n"]) - e).abs() < 1e-12);
+    // The residual is what the plan's masses and forces give: m_r g_E − F − m_s g_t.
+    let recomputed = num(&best["rig_mass_kg"]) * G_E
+        - num(&best["offload_n"])
+        - num(&best["sim_inertial_mass_kg"]) * 3.73;
+    assert!((recomputed - e).abs() < 1e-9, "{recomputed} vs {e}");
+    // The plan does something physical about the 22 N: ballast or other coils.
+    let ballast: f64 = best["ballast"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| num(&b["mass_kg"]))
+        .sum();
+    assert!(ballast > 0.1 || !best["spring"].is_null(), "{best}");
+}
+
+/// Each remedy alone: the default ballast at the centre of mass (no
+/// catalogue) reaches Mars, and so does the catalogue without ballast. With
+/// neither, only the installed rating's 1 or 2 coils and the sim's ±3 kg are
+/// left; the best plan is today's 3 kg removed from the sim model, 10.86 N
+/// short: status, first line and exit code say so.
+#[test]
+fn mars_remedies_and_the_not_reached_status() {
+    let num = |x: &serde_json::Value| x.as_f64().expect("number");
+    // Ballast alone.
+    let (code, v, err) = calibrate_json(MARS, &["calibration.spring_catalogue=[]"]);
+    assert_eq!(code, Some(0), "{err}");
+    let best = &v["plans"][0];
+    assert!(num(&best["net_load_error_n"]).abs() < 0.5);
+    assert_eq!(best["ballast"][0]["mount"], "centre of mass");
+    assert!(v["notes"][0].as_str().unwrap().contains("20 %"));
+    // Catalogue alone.
+    let (code, v, err) = calibrate_json(MARS, &["calibration.ballast_at_com=false"]);
+    assert_eq!(code, Some(0), "{err}");
+    let best = &v["plans"][0];
+    assert!(num(&best["net_load_error_n"]).abs() < 0.5);
+    assert!(!best["spring"].is_null(), "{best}");
+    // Neither: not reached.
+    let sets = [
+        "calibration.spring_catalogue=[]",
+        "calibration.ballast_at_com=false",
+    ];
+    let (code, v, _) = calibrate_json(MARS, &sets);
+    assert_eq!(code, Some(1));
+    assert_eq!(v["status"], "target_not_reached");
+    assert!(
+        (num(&v["residual_n"]) + 10.86).abs() < 0.01,
+        "{}",
+        v["residual_n"]
+    );
+    let exe = env!("CARGO_BIN_EXE_offload-twin");
+    let out = std::process::Command::new(exe)
+        .args(["calibrate", MARS, "--set", sets[0], "--set", sets[1]])
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let first = text.lines().next().unwrap();
+    assert!(
+        first.starts_with("TARGET NOT REACHED") && first.contains("-10.86 N"),
+        "{first}"
+    );
 }

@@ -13,8 +13,9 @@ pub mod plan;
 pub mod qp;
 
 pub use plan::{
-    BallastMount, BaseRect, CalibrationProblem, CalibrationReport, EARTH_GRAVITY_MPS2, MassBudget,
-    Plan, PlanError, PlanWeights, RemovablePart, SimModel, SpringSupply,
+    BallastMount, BaseRect, CalibrationProblem, CalibrationReport, CatalogueSpring,
+    EARTH_GRAVITY_MPS2, MassBudget, Plan, PlanError, PlanWeights, RemovablePart, ReportStatus,
+    SimModel, SpringSupply,
 };
 
 use nalgebra::Point3;
@@ -38,15 +39,34 @@ pub struct CalibrationParams {
     pub measured_offload_n: Option<f64>,
     /// Coil counts the planner may choose among (each ≥ 1); the force per
     /// coil is the measured offload over `rig.spring.coil_count`. Default
-    /// empty: keep the installed coils.
+    /// empty: every count from 1 to `rig.spring.coil_count` (fewer coils
+    /// can always be fitted; more only if the user lists them).
     pub allowed_coil_counts: Vec<u32>,
+    /// Spring ratings on hand or for sale (`[[calibration.spring_catalogue]]`):
+    /// the planner tries 1 to `count` coils of each in place of the installed
+    /// coils and says what to fit or buy. Default none.
+    pub spring_catalogue: Vec<CatalogueSpring>,
     /// Links that may be taken off (with their subtrees). Default: every link
     /// the model marks removable (Magnecko: `battery`, 0.8 kg).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub removable_links: Option<Vec<String>>,
     /// Ballast mount points in the base frame, each with a maximum mass.
-    /// Default none.
+    /// Default none (then `ballast_at_com` applies).
     pub ballast_mounts: Vec<BallastMount>,
+    /// When no `ballast_mounts` are declared, offer ballast at the robot's
+    /// centre of mass (as built), so that springs that pull too hard can be
+    /// matched by weight. Default true.
+    pub ballast_at_com: bool,
+    /// Capacity of that default mount, kg. Default 20 % of the robot's mass
+    /// (*assumption*: a payload a legged robot carries on its base without
+    /// leaving its actuators' range; state your robot's figure). Range
+    /// [0, 1000].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ballast_at_com_max_kg: Option<f64>,
+    /// |Net-load error| within which the best plan counts as reaching the
+    /// target, N. Default 0.5 N (the tolerance the paper's case is checked
+    /// with). Range [0, 100000].
+    pub target_tolerance_n: f64,
     /// Whether the target-gravity simulation model may get extra mass.
     /// Default true (the paper added 1.9 kg).
     pub sim_compensation_allowed: bool,
@@ -90,8 +110,12 @@ impl Default for CalibrationParams {
             target_gravity_mps2: None,
             measured_offload_n: None,
             allowed_coil_counts: Vec::new(),
+            spring_catalogue: Vec::new(),
             removable_links: None,
             ballast_mounts: Vec::new(),
+            ballast_at_com: true,
+            ballast_at_com_max_kg: None,
+            target_tolerance_n: 0.5,
             sim_compensation_allowed: true,
             sim_added_mass_max_kg: 3.0,
             sim_model: SimModel::Original,
@@ -115,6 +139,12 @@ pub const MAX_REMOVABLE_PARTS: usize = 8;
 /// Most discrete choices the planner solves (subsets of removable parts ×
 /// coil counts), each a QP solved up to 50 times: a bound on its run time.
 pub const MAX_PLAN_CHOICES: usize = 256;
+/// Most entries of `calibration.spring_catalogue`.
+pub const MAX_CATALOGUE_SPRINGS: usize = 16;
+/// Default capacity of the ballast mount at the centre of mass, as a
+/// fraction of the robot's mass (*assumption*, see
+/// [`CalibrationParams::ballast_at_com_max_kg`]).
+pub const DEFAULT_BALLAST_AT_COM_FRACTION: f64 = 0.2;
 /// Most ballast mounts (each is a variable of every plan's QP).
 pub const MAX_BALLAST_MOUNTS: usize = 64;
 /// Largest mass accepted for a ballast mount, the simulation's added mass
@@ -220,11 +250,40 @@ pub fn problem_from_parts(
     params: &CalibrationParams,
     scenario_target_gravity_mps2: f64,
 ) -> Result<CalibrationProblem, PlanError> {
-    let budget = mass_budget(
+    let mut budget = mass_budget(
         model,
         params.removable_links.as_deref(),
         &params.ballast_mounts,
     )?;
+    let mut notes = Vec::new();
+    if budget.ballast_mounts.is_empty() && params.ballast_at_com {
+        let max_kg = params
+            .ballast_at_com_max_kg
+            .unwrap_or(DEFAULT_BALLAST_AT_COM_FRACTION * budget.total_mass_kg);
+        notes.push(format!(
+            "ballast: no calibration.ballast_mounts declared, so one mount `centre of mass` \
+             at the robot's centre of mass as built ({:.4}, {:.4}, {:.4}) m is offered, \
+             taking up to {max_kg:.2} kg ({}); set calibration.ballast_mounts or \
+             calibration.ballast_at_com = false",
+            budget.com_in_base_m[0],
+            budget.com_in_base_m[1],
+            budget.com_in_base_m[2],
+            if params.ballast_at_com_max_kg.is_some() {
+                "calibration.ballast_at_com_max_kg".to_string()
+            } else {
+                format!(
+                    "assumed: {:.0} % of the robot's mass, calibration.ballast_at_com_max_kg \
+                     not set",
+                    100.0 * DEFAULT_BALLAST_AT_COM_FRACTION
+                )
+            }
+        ));
+        budget.ballast_mounts.push(BallastMount {
+            name: "centre of mass".into(),
+            position_in_base_m: budget.com_in_base_m,
+            max_mass_kg: max_kg,
+        });
+    }
     let coils = rig.spring.coil_count;
     if coils == 0 {
         return Err(PlanError::OutOfRange {
@@ -233,6 +292,17 @@ pub fn problem_from_parts(
             allowed: ">= 1".into(),
         });
     }
+    let allowed_coil_counts = if params.allowed_coil_counts.is_empty() {
+        if coils > 1 {
+            notes.push(format!(
+                "coils: calibration.allowed_coil_counts not set, so 1 to {coils} coils of the \
+                 installed rating are tried (fewer can always be fitted)"
+            ));
+        }
+        (1..=coils).collect()
+    } else {
+        params.allowed_coil_counts.clone()
+    };
     let measured = params
         .measured_offload_n
         .unwrap_or_else(|| rig.spring.rated_total_force_n());
@@ -291,7 +361,8 @@ pub fn problem_from_parts(
         spring: SpringSupply {
             force_per_coil_n: measured / f64::from(coils),
             installed_coils: coils,
-            allowed_coil_counts: params.allowed_coil_counts.clone(),
+            allowed_coil_counts,
+            catalogue: params.spring_catalogue.clone(),
         },
         earth_gravity_mps2: EARTH_GRAVITY_MPS2,
         target_gravity_mps2: params
@@ -309,5 +380,7 @@ pub fn problem_from_parts(
         weights: params.weights,
         net_load_tolerance_n: params.net_load_tolerance_n,
         com_offset_tolerance_m: params.com_offset_tolerance_m,
+        target_tolerance_n: params.target_tolerance_n,
+        notes,
     })
 }

@@ -113,6 +113,44 @@ pub struct SpringSupply {
     pub installed_coils: u32,
     /// Coil counts the planner may choose; empty means "keep `installed_coils`".
     pub allowed_coil_counts: Vec<u32>,
+    /// Other spring ratings on hand or for sale; the planner tries 1 to
+    /// `count` coils of each in place of the installed ones.
+    #[serde(default)]
+    pub catalogue: Vec<CatalogueSpring>,
+}
+
+/// A spring rating the user has on hand or can buy
+/// (`[[calibration.spring_catalogue]]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CatalogueSpring {
+    /// Name used in actions (a part number, a supplier's name).
+    pub name: String,
+    /// Force of one coil, N (a scale reading at the attachment, as
+    /// `rig.spring.total_force_n`); > 0.
+    pub force_per_coil_n: f64,
+    /// How many coils of this rating are on hand or can be bought; ≥ 1.
+    pub count: u32,
+    /// Whether they are on hand (`true`, default: the plan says "fit") or
+    /// must be bought (`false`: the plan says "buy").
+    #[serde(default = "default_true")]
+    pub on_hand: bool,
+    /// Price of one coil, in the user's currency; reported with the plan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub price_each: Option<f64>,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// One way to make the offload: `coils` coils of the installed rating
+/// (`catalogue = None`) or of a catalogue entry.
+#[derive(Debug, Clone, Copy)]
+struct SpringOption<'a> {
+    coils: u32,
+    force_per_coil_n: f64,
+    catalogue: Option<&'a CatalogueSpring>,
 }
 
 impl SpringSupply {
@@ -221,6 +259,12 @@ pub struct CalibrationProblem {
     pub net_load_tolerance_n: Option<f64>,
     /// Optional hard bound on each horizontal CoM-offset component, m.
     pub com_offset_tolerance_m: Option<f64>,
+    /// |Net-load error| within which the best plan counts as reaching the
+    /// target, N (the report's `status`); ≥ 0.
+    pub target_tolerance_n: f64,
+    /// Defaults and assumptions the problem was built with, in words
+    /// (printed before the plans).
+    pub notes: Vec<String>,
 }
 
 /// Bad calibration input.
@@ -346,6 +390,34 @@ impl CalibrationProblem {
         for &c in &s.allowed_coil_counts {
             check("allowed_coil_counts entry", f64::from(c), c >= 1, ">= 1")?;
         }
+        for c in &s.catalogue {
+            check(
+                &format!("spring catalogue `{}` force_per_coil_n", c.name),
+                c.force_per_coil_n,
+                c.force_per_coil_n > 0.0,
+                "> 0 N",
+            )?;
+            check(
+                &format!("spring catalogue `{}` count", c.name),
+                f64::from(c.count),
+                c.count >= 1,
+                ">= 1",
+            )?;
+            if let Some(p) = c.price_each {
+                check(
+                    &format!("spring catalogue `{}` price_each", c.name),
+                    p,
+                    p >= 0.0,
+                    ">= 0",
+                )?;
+            }
+        }
+        check(
+            "target_tolerance_n",
+            self.target_tolerance_n,
+            self.target_tolerance_n >= 0.0,
+            ">= 0 N",
+        )?;
         let ge = self.earth_gravity_mps2;
         check("earth_gravity_mps2", ge, ge > 0.0, "> 0 m/s²")?;
         let gt = self.target_gravity_mps2;
@@ -443,8 +515,18 @@ pub struct Plan {
     pub actions: Vec<String>,
     /// Removable parts taken off.
     pub removed_parts: Vec<String>,
+    /// Their mass, kg.
+    pub removed_mass_kg: f64,
     /// Coils fitted.
     pub coils: u32,
+    /// The catalogue rating fitted, or `None` for the installed rating.
+    pub spring: Option<String>,
+    /// Force of one fitted coil, N.
+    pub force_per_coil_n: f64,
+    /// Whether the coils must be bought (a catalogue entry not on hand).
+    pub purchase: bool,
+    /// Price of the coils to buy, when the catalogue gives one.
+    pub purchase_price: Option<f64>,
     /// Offload force with these coils, N.
     pub offload_n: f64,
     /// Ballast per mount (only non-zero entries).
@@ -503,8 +585,39 @@ pub struct CalibrationReport {
     pub shortfall_n: f64,
     /// Which model the simulation trains on.
     pub sim_model: SimModel,
+    /// Whether the best plan reaches the target load: `"target reached"`,
+    /// `"target not reached"` or `"no feasible plan"`.
+    pub status: ReportStatus,
+    /// The best plan's net-load error, N (`None` when no plan solved).
+    pub residual_n: Option<f64>,
+    /// The tolerance `status` was judged with, N.
+    pub target_tolerance_n: f64,
+    /// Defaults and assumptions, in words.
+    pub notes: Vec<String>,
     /// Plans, best first; unsolved ones last.
     pub plans: Vec<Plan>,
+}
+
+/// Whether any plan reaches the target vertical load.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReportStatus {
+    /// The best plan's |net-load error| is within the tolerance.
+    TargetReached,
+    /// Plans solved, but the best one misses by more than the tolerance.
+    TargetNotReached,
+    /// No plan's continuous problem is feasible.
+    NoFeasiblePlan,
+}
+
+impl std::fmt::Display for ReportStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ReportStatus::TargetReached => "target reached",
+            ReportStatus::TargetNotReached => "TARGET NOT REACHED",
+            ReportStatus::NoFeasiblePlan => "NO FEASIBLE PLAN",
+        })
+    }
 }
 
 /// Plan the calibration: enumerate discrete choices, solve each continuous QP,
@@ -527,18 +640,44 @@ pub fn plan(problem: &CalibrationProblem) -> Result<CalibrationReport, PlanError
             super::MAX_COIL_CHOICES
         )));
     }
-    let choices = problem
-        .spring
-        .allowed_coil_counts
-        .len()
-        .max(1)
-        .saturating_mul(1usize << parts.len());
+    let coil_counts: Vec<u32> = if problem.spring.allowed_coil_counts.is_empty() {
+        vec![problem.spring.installed_coils]
+    } else {
+        let mut c = problem.spring.allowed_coil_counts.clone();
+        c.sort_unstable();
+        c.dedup();
+        c
+    };
+    let mut options: Vec<SpringOption> = coil_counts
+        .iter()
+        .map(|&coils| SpringOption {
+            coils,
+            force_per_coil_n: problem.spring.force_per_coil_n,
+            catalogue: None,
+        })
+        .collect();
+    for c in &problem.spring.catalogue {
+        if c.count > super::MAX_COILS {
+            return Err(PlanError::OutOfRange {
+                name: format!("spring catalogue `{}` count", c.name),
+                value: f64::from(c.count),
+                allowed: format!("[1, {}]", super::MAX_COILS),
+            });
+        }
+        options.extend((1..=c.count).map(|coils| SpringOption {
+            coils,
+            force_per_coil_n: c.force_per_coil_n,
+            catalogue: Some(c),
+        }));
+    }
+    let choices = options.len().saturating_mul(1usize << parts.len());
     if choices > super::MAX_PLAN_CHOICES {
         return Err(PlanError::Item(format!(
-            "{} removable parts and {} coil counts make {choices} plans; at most {} are \
-             solved (remove parts from calibration.removable_links or coil counts)",
+            "{} removable parts and {} spring options (coil counts of the installed \
+             rating and of the catalogue) make {choices} plans; at most {} are solved \
+             (remove parts from calibration.removable_links, coil counts or catalogue entries)",
             parts.len(),
-            problem.spring.allowed_coil_counts.len().max(1),
+            options.len(),
             super::MAX_PLAN_CHOICES
         )));
     }
@@ -549,29 +688,44 @@ pub fn plan(problem: &CalibrationProblem) -> Result<CalibrationReport, PlanError
             super::MAX_BALLAST_MOUNTS
         )));
     }
-    let coil_counts: Vec<u32> = if problem.spring.allowed_coil_counts.is_empty() {
-        vec![problem.spring.installed_coils]
-    } else {
-        let mut c = problem.spring.allowed_coil_counts.clone();
-        c.sort_unstable();
-        c.dedup();
-        c
-    };
     let mut plans = Vec::new();
     for mask in 0u32..(1u32 << parts.len()) {
         let removed: Vec<usize> = (0..parts.len()).filter(|i| mask & (1 << i) != 0).collect();
-        for &coils in &coil_counts {
-            plans.push(solve_choice(problem, &removed, coils));
+        for opt in &options {
+            plans.push(solve_choice(problem, &removed, opt));
         }
     }
+    // Solved plans first; then by cost, with costs equal to 10⁻⁶ (several
+    // plans that all reach the target exactly) ranked by the effort they ask:
+    // coils to buy last, then the least mass moved (ballast, removals, the
+    // simulation's added mass).
+    let key = |p: &Plan| {
+        let cost = if p.cost.is_finite() {
+            (p.cost * 1e6).round()
+        } else {
+            f64::INFINITY
+        };
+        let moved = p.ballast.iter().map(|b| b.mass_kg).sum::<f64>()
+            + p.removed_mass_kg
+            + p.sim_added_mass_kg.abs();
+        (!p.status.is_solved(), cost, p.purchase, moved)
+    };
     plans.sort_by(|a, b| {
-        b.status
-            .is_solved()
-            .cmp(&a.status.is_solved())
-            .then(a.cost.total_cmp(&b.cost))
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0)
+            .then(ka.1.total_cmp(&kb.1))
+            .then(ka.2.cmp(&kb.2))
+            .then(ka.3.total_cmp(&kb.3))
     });
     let measured = problem.spring.installed_offload_n();
     let required = problem.required_offload_n();
+    let best = plans.first().filter(|p| p.status.is_solved());
+    let residual_n = best.map(|p| p.net_load_error_n);
+    let status = match residual_n {
+        None => ReportStatus::NoFeasiblePlan,
+        Some(r) if r.abs() <= problem.target_tolerance_n => ReportStatus::TargetReached,
+        Some(_) => ReportStatus::TargetNotReached,
+    };
     Ok(CalibrationReport {
         robot_mass_kg: problem.budget.total_mass_kg,
         earth_gravity_mps2: problem.earth_gravity_mps2,
@@ -580,18 +734,23 @@ pub fn plan(problem: &CalibrationProblem) -> Result<CalibrationReport, PlanError
         measured_offload_n: measured,
         shortfall_n: required - measured,
         sim_model: problem.sim_model,
+        status,
+        residual_n,
+        target_tolerance_n: problem.target_tolerance_n,
+        notes: problem.notes.clone(),
         plans,
     })
 }
 
 /// Solve the continuous problem for one discrete choice.
-fn solve_choice(pb: &CalibrationProblem, removed: &[usize], coils: u32) -> Plan {
+fn solve_choice(pb: &CalibrationProblem, removed: &[usize], opt: &SpringOption) -> Plan {
+    let coils = opt.coils;
     let b = &pb.budget;
     let parts = &b.removable_parts;
     let mounts = &b.ballast_mounts;
     let k = mounts.len();
     let (ge, gt) = (pb.earth_gravity_mps2, pb.target_gravity_mps2);
-    let force_n = f64::from(coils) * pb.spring.force_per_coil_n;
+    let force_n = f64::from(coils) * opt.force_per_coil_n;
     // Mass and first moment after removals.
     let mut m_fix = b.total_mass_kg;
     let mut s_fix = b.com_in_base_m.map(|c| c * b.total_mass_kg);
@@ -715,11 +874,18 @@ fn solve_choice(pb: &CalibrationProblem, removed: &[usize], coils: u32) -> Plan 
         x[i_ay] = ay;
         x
     };
-    // Clean clarabel's interior-point fuzz (±1e-9) off the ballast.
+    // Clean clarabel's interior-point fuzz off the ballast: below 0.1 g
+    // (no one weighs ballast finer) it is none, and the plan is evaluated so.
     let ballast: Vec<f64> = x[..k]
         .iter()
         .zip(mounts)
-        .map(|(v, m)| v.clamp(0.0, m.max_mass_kg))
+        .map(|(v, m)| {
+            if *v < 1e-4 {
+                0.0
+            } else {
+                v.clamp(0.0, m.max_mass_kg)
+            }
+        })
         .collect();
     let dm = x[i_dm];
     let attach = [x[i_ax], x[i_ay], pb.attachment_z_m];
@@ -750,15 +916,40 @@ fn solve_choice(pb: &CalibrationProblem, removed: &[usize], coils: u32) -> Plan 
             p.mass_kg * ge
         ));
     }
-    if coils != pb.spring.installed_coils {
-        actions.push(format!(
-            "fit {coils} coils instead of {} (offload {:.1} N)",
-            pb.spring.installed_coils, force_n
-        ));
+    let purchase = opt.catalogue.is_some_and(|c| !c.on_hand);
+    let purchase_price = opt
+        .catalogue
+        .filter(|c| !c.on_hand)
+        .and_then(|c| c.price_each)
+        .map(|p| p * f64::from(coils));
+    match opt.catalogue {
+        Some(c) => {
+            let price = match (purchase_price, c.price_each) {
+                (Some(total), Some(each)) => format!(", {each:.2} each, {total:.2} in all"),
+                _ => String::new(),
+            };
+            actions.push(format!(
+                "{} {coils} × `{}` ({:.2} N per coil{price}) and fit them instead of the \
+                 {} installed coils (offload {:.1} N instead of {:.1} N)",
+                if c.on_hand { "take" } else { "buy" },
+                c.name,
+                c.force_per_coil_n,
+                pb.spring.installed_coils,
+                force_n,
+                pb.spring.installed_offload_n()
+            ));
+        }
+        None if coils != pb.spring.installed_coils => {
+            actions.push(format!(
+                "fit {coils} coils instead of {} (offload {:.1} N)",
+                pb.spring.installed_coils, force_n
+            ));
+        }
+        None => {}
     }
     let mut ballast_out = Vec::new();
     for (bi, m) in ballast.iter().zip(mounts) {
-        if *bi > 1e-6 {
+        if *bi > 0.0 {
             actions.push(format!("add {bi:.3} kg ballast at mount `{}`", m.name));
             ballast_out.push(BallastAmount {
                 mount: m.name.clone(),
@@ -788,7 +979,12 @@ fn solve_choice(pb: &CalibrationProblem, removed: &[usize], coils: u32) -> Plan 
     Plan {
         actions,
         removed_parts: removed.iter().map(|&i| parts[i].name.clone()).collect(),
+        removed_mass_kg: removed.iter().map(|&i| parts[i].mass_kg).sum(),
         coils,
+        spring: opt.catalogue.map(|c| c.name.clone()),
+        force_per_coil_n: opt.force_per_coil_n,
+        purchase,
+        purchase_price,
         offload_n: force_n,
         ballast: ballast_out,
         rig_mass_kg: m_r,
@@ -831,6 +1027,7 @@ mod tests {
                 force_per_coil_n: 58.6,
                 installed_coils: 2,
                 allowed_coil_counts: vec![],
+                catalogue: vec![],
             },
             earth_gravity_mps2: 9.81,
             target_gravity_mps2: 1.62,
@@ -857,6 +1054,8 @@ mod tests {
             },
             net_load_tolerance_n: None,
             com_offset_tolerance_m: None,
+            target_tolerance_n: 0.5,
+            notes: vec![],
         }
     }
 

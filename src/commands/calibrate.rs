@@ -2,15 +2,17 @@
 //! make the rig emulate the scenario's target gravity (see
 //! [`crate::calibrate::plan`]).
 //!
-//! Exit codes: 0 when at least one plan solved, 1 when none did (each plan's
-//! status and binding constraints are still printed), 2 for bad input.
+//! Exit codes: 0 when the best plan reaches the target load (within
+//! `calibration.target_tolerance_n`), 1 when it does not or no plan is
+//! feasible (the first line says which, with the residual in newtons; every
+//! plan is still printed), 2 for bad input.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 
-use crate::calibrate::{self, CalibrationReport};
+use crate::calibrate::{self, CalibrationReport, ReportStatus};
 use crate::scenario::{OverrideArgs, RobotModel as ScenarioRobot, Scenario};
 
 /// Arguments of `calibrate`.
@@ -49,7 +51,11 @@ pub fn report(args: &CalibrateArgs) -> anyhow::Result<CalibrationReport> {
 
 /// The report as text.
 pub fn text(r: &CalibrationReport) -> String {
-    let mut s = format!(
+    let mut s = headline(r) + "\n";
+    for n in &r.notes {
+        s.push_str(&format!("note: {n}\n"));
+    }
+    s += &format!(
         "robot {:.3} kg, g_E {:.2} → target {:.2} m/s²\n\
          required offload  {:8.2} N  (m·(g_E − g_t))\n\
          measured offload  {:8.2} N\n\
@@ -103,6 +109,26 @@ pub fn text(r: &CalibrationReport) -> String {
     s
 }
 
+/// The report's first line: whether the best plan reaches the target, with
+/// its residual in newtons.
+pub fn headline(r: &CalibrationReport) -> String {
+    match (r.status, r.residual_n) {
+        (ReportStatus::NoFeasiblePlan, _) | (_, None) => format!(
+            "{}: no plan's constraints can be met (see each plan's conflicting constraints)",
+            r.status
+        ),
+        (ReportStatus::TargetReached, Some(e)) => format!(
+            "{}: plan 1 leaves a net-load error of {e:+.2} N (tolerance {:.2} N)",
+            r.status, r.target_tolerance_n
+        ),
+        (ReportStatus::TargetNotReached, Some(e)) => format!(
+            "{}: the best plan leaves a net-load error of {e:+.2} N, beyond the tolerance of \
+             {:.2} N (widen the catalogue, ballast mounts or sim added mass)",
+            r.status, r.target_tolerance_n
+        ),
+    }
+}
+
 /// Run `calibrate`.
 pub fn run(args: &CalibrateArgs) -> ExitCode {
     let r = match report(args) {
@@ -124,10 +150,15 @@ pub fn run(args: &CalibrateArgs) -> ExitCode {
         text(&r)
     };
     crate::out!("{}", out);
-    if r.plans.iter().any(|p| p.status.is_solved()) {
-        ExitCode::SUCCESS
-    } else {
-        crate::errln!("error: no plan is feasible; see each plan's conflicting constraints");
-        ExitCode::from(1)
+    match r.status {
+        ReportStatus::TargetReached => ExitCode::SUCCESS,
+        ReportStatus::TargetNotReached => {
+            crate::errln!("error: {}", headline(&r));
+            ExitCode::from(1)
+        }
+        ReportStatus::NoFeasiblePlan => {
+            crate::errln!("error: no plan is feasible; see each plan's conflicting constraints");
+            ExitCode::from(1)
+        }
     }
 }

@@ -64,6 +64,47 @@ impl CalibrationParams {
             }
         }
         c.max_len(
+            &f("spring_catalogue"),
+            self.spring_catalogue.len(),
+            MAX_CATALOGUE_SPRINGS,
+        );
+        for (i, sp) in self.spring_catalogue.iter().enumerate() {
+            let g = |name: &str| f(&format!("spring_catalogue[{i}].{name}"));
+            if sp.name.trim().is_empty() {
+                c.push(
+                    g("name"),
+                    "must not be empty; expected a name for the plan's actions",
+                );
+            }
+            c.open_closed(
+                &g("force_per_coil_n"),
+                sp.force_per_coil_n,
+                0.0,
+                MAX_CALIBRATION_FORCE_N,
+                "N",
+            );
+            c.closed_int(&g("count"), u64::from(sp.count), 1, 16, "coils");
+            if let Some(p) = sp.price_each {
+                c.closed(&g("price_each"), p, 0.0, 1e9, "(currency)");
+            }
+        }
+        if let Some(m) = self.ballast_at_com_max_kg {
+            c.closed(
+                &f("ballast_at_com_max_kg"),
+                m,
+                0.0,
+                MAX_CALIBRATION_MASS_KG,
+                "kg",
+            );
+        }
+        c.closed(
+            &f("target_tolerance_n"),
+            self.target_tolerance_n,
+            0.0,
+            MAX_CALIBRATION_FORCE_N,
+            "N",
+        );
+        c.max_len(
             &f("ballast_mounts"),
             self.ballast_mounts.len(),
             MAX_BALLAST_MOUNTS,
