@@ -398,3 +398,40 @@ fn mars_remedies_and_the_not_reached_status() {
         "{first}"
     );
 }
+
+/// `rig.spring` values left to the build: an "auto" coil count lets the
+/// planner try 1 to 16 coils of the rating (2 × 47.5 N reach Mars with no
+/// ballast and no catalogue); an "auto" total force is no measurement, so
+/// calibrate refuses it (exit 2) unless `calibration.measured_offload_n` is given.
+#[test]
+fn auto_spring_values_are_planned_or_refused() {
+    let (code, v, err) = calibrate_json(
+        MARS,
+        &[
+            "rig.spring.coil_count=auto",
+            "rig.spring.nominal_force_per_coil_n=47.5",
+            "calibration.spring_catalogue=[]",
+            "calibration.ballast_at_com=false",
+        ],
+    );
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(v["plans"][0]["coils"], 2);
+    assert!(v["plans"][0]["net_load_error_n"].as_f64().unwrap().abs() < 0.5);
+    assert!(v["plans"].as_array().unwrap().len() >= 16);
+    let exe = env!("CARGO_BIN_EXE_offload-twin");
+    let out = std::process::Command::new(exe)
+        .args(["calibrate", MARS, "--set", "rig.spring.total_force_n=auto"])
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("calibration.measured_offload_n"));
+    let (code, v, err) = calibrate_json(
+        MARS,
+        &[
+            "rig.spring.total_force_n=auto",
+            "calibration.measured_offload_n=117.2",
+        ],
+    );
+    assert_eq!(code, Some(0), "{err}");
+    assert!((v["measured_offload_n"].as_f64().unwrap() - 117.2).abs() < 1e-9);
+}

@@ -40,12 +40,48 @@ pub fn report(args: &CalibrateArgs) -> anyhow::Result<CalibrationReport> {
                 .model
         }
     };
-    let problem = calibrate::problem_from_parts(
-        &model,
-        &scenario.rig,
-        &scenario.calibration,
-        scenario.environment.target_gravity_mps2(),
-    )?;
+    let target_gravity_mps2 = scenario
+        .calibration
+        .target_gravity_mps2
+        .unwrap_or(scenario.environment.target_gravity_mps2());
+    let mut rig = scenario.rig.clone();
+    let mut params = scenario.calibration.clone();
+    let mut notes = Vec::new();
+    // `"auto"` spring values (docs/scenarios.md): the planner works from a
+    // measured pack, so an "auto" total force is not configured unless the
+    // scale reading is given; an "auto" coil count lets it try every count
+    // of the rating, starting from the one the build would pick.
+    let sizing = scenario.spring_sizing;
+    if sizing.total_force && params.measured_offload_n.is_none() {
+        anyhow::bail!(
+            "rig.spring.total_force_n = \"auto\" gives calibrate no measured offload: \
+             set calibration.measured_offload_n (the pack's scale reading, N) or \
+             rig.spring.total_force_n"
+        );
+    }
+    if sizing.coil_count {
+        let m0_kg = model.mass_properties().total_mass_kg;
+        let required_n = m0_kg * (calibrate::EARTH_GRAVITY_MPS2 - target_gravity_mps2);
+        let line = crate::sim::build::size_spring(
+            sizing,
+            &mut rig.spring,
+            required_n,
+            1.0,
+            m0_kg,
+            target_gravity_mps2,
+        )?;
+        notes.extend(line);
+        if params.allowed_coil_counts.is_empty() {
+            params.allowed_coil_counts = (1..=crate::sim::build::MAX_AUTO_COILS).collect();
+            notes.push(format!(
+                "coils: rig.spring.coil_count = \"auto\", so 1 to {} coils of the rating are tried",
+                crate::sim::build::MAX_AUTO_COILS
+            ));
+        }
+    }
+    let mut problem = calibrate::problem_from_parts(&model, &rig, &params, target_gravity_mps2)?;
+    notes.append(&mut problem.notes);
+    problem.notes = notes;
     Ok(calibrate::plan::plan(&problem)?)
 }
 
