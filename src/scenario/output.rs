@@ -28,14 +28,16 @@ pub struct OutputParams {
     pub sample_rate_hz: Option<f64>,
     /// Control steps the recorder buffers before it hands them to rerun's
     /// encoder threads, count (`record::RecorderParams::flush_every_steps`).
-    /// Default 100 (2 s at a 50 Hz control rate): the encoding then runs on
-    /// another core while the simulation goes on, instead of after it
-    /// (docs/recording.md, "Performance"). Range [1, 100000].
+    /// Default 1000 (20 s at a 50 Hz control rate, so a 15 s run is sent
+    /// once, at the end): rerun's cost per chunk dominates smaller batches
+    /// (measured in release: 24.5 % recording overhead at 100 against 16–18 %
+    /// at 1000, docs/recording.md, "Performance"); smaller batches hold less
+    /// memory in a long run. Range [1, 100000].
     pub recording_batch_steps: u32,
 }
 
 /// Default of `output.recording_batch_steps`.
-pub const DEFAULT_RECORDING_BATCH_STEPS: u32 = 100;
+pub const DEFAULT_RECORDING_BATCH_STEPS: u32 = 1000;
 
 /// The default sample rate is the lowest rate that divides the physics rate
 /// and is at least this, Hz: four samples per period of the fastest content of
