@@ -260,3 +260,117 @@ fn cli_identify_prints_rig_section_and_rejects_bad_files() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `identify` end to end on readings made by the full dynamic rig, not by its
+/// own measurement model (issue 13): `rig::Rig` with its default parameters
+/// (117.2 N pack, trend 2 %/m, 1.0 N friction band, guide μ = 0.10, elastic
+/// rope, the coils' moving mass), the gantry held 0, 0.5 and 1.0 m off-centre
+/// (deflections up to 0.4 rad: band and guide friction need several wraps),
+/// the attachment driven down from 0.7 m to 0.15 m and back at 0.05 m/s (ten
+/// times the friction laws' smoothing speed, so they are saturated, as the
+/// measurement model assumes), twice; a reading `W − F_z` every 0.05 m from
+/// 0.6 to 0.2 m in each direction (108 readings). Fitted twice:
+/// - without scale noise, the fit's bias (estimate − truth) is the
+///   measurement model's own error against the dynamic rig. Measured: force
+///   −0.001 N, trend −0.0008 per m, band +0.099 N, μ −0.0005. The trend's is
+///   the model's `Δx = h_ref − h`: a deflected rope's extension changes by
+///   about `Δh cos θ`, so the trend comes out low by up to τ (1 − cos θ) =
+///   0.0016 per m at θ = 0.4 rad; the band's 0.1 N is not explained (the
+///   speed-smoothing is saturated, the coils do not accelerate). Bounds: 0.05
+///   N, 0.002 per m (the geometric bound), 0.2 N, 0.002;
+/// - with σ = 0.2 N of seeded scale noise, within the synthetic test's
+///   tolerances.
+/// Both biases are printed (`--nocapture`) and in docs/calibration.md.
+#[test]
+fn readings_from_the_dynamic_rig_recover_its_parameters() {
+    const H_START_M: f64 = 0.7;
+    const H_TURN_M: f64 = 0.15;
+    const SPEED_MPS: f64 = 0.05;
+    const DT_S: f64 = 0.002;
+    const CYCLES: usize = 2;
+    // (height, direction, W − F_z, rope angle) of every reading
+    let mut clean: Vec<(f64, &str, f64, f64)> = Vec::new();
+    for offset_m in [0.0, 0.5, 1.0] {
+        let mut params = rig::RigParams::default();
+        params.gantry.mode = rig::gantry::FollowMode::Fixed;
+        params.gantry.initial_offset_m = [offset_m, 0.0];
+        params.switches.gantry_lag = true;
+        params.switches.operator_noise = false;
+        let mut r = rig::Rig::new(params, nalgebra::Vector3::new(0.0, 0.0, H_START_M), 7)
+            .expect("a valid rig");
+        let stroke_s = (H_START_M - H_TURN_M) / SPEED_MPS;
+        let steps = (2.0 * stroke_s / DT_S).round() as usize;
+        for _ in 0..CYCLES {
+            let (mut next_down, mut next_up) = (0.6, 0.2);
+            for k in 0..steps {
+                let t = k as f64 * DT_S;
+                let (h, v) = if t < stroke_s {
+                    (H_START_M - SPEED_MPS * t, -SPEED_MPS)
+                } else {
+                    (H_TURN_M + SPEED_MPS * (t - stroke_s), SPEED_MPS)
+                };
+                let out = r
+                    .step(
+                        DT_S,
+                        nalgebra::Vector3::new(0.0, 0.0, h),
+                        nalgebra::Vector3::new(0.0, 0.0, v),
+                    )
+                    .expect("the rig steps");
+                let reading = W_N - out.force_on_robot_world_n.z;
+                if v < 0.0 && next_down >= 0.2 - 1e-9 && h <= next_down + 1e-9 {
+                    clean.push((h, "down", reading, out.rope_angle_rad));
+                    next_down -= 0.05;
+                } else if v > 0.0 && next_up <= 0.6 + 1e-9 && h >= next_up - 1e-9 {
+                    clean.push((h, "up", reading, out.rope_angle_rad));
+                    next_up += 0.05;
+                }
+            }
+        }
+    }
+    assert_eq!(clean.len(), 108);
+    let truth = rig::RigParams::default();
+    let fit = |sigma_n: f64, tolerances: [f64; 4], label: &str| {
+        let mut noise = Noise(0xd1ce);
+        let mut text = String::from("height_m,direction,reading_n,deflection_rad\n");
+        for (h, dir, reading, angle) in &clean {
+            let r = reading + sigma_n * noise.normal();
+            text.push_str(&format!("{h},{dir},{r},{angle}\n"));
+        }
+        let readings = parse_csv(&text, Some(W_N), std::f64::consts::FRAC_PI_2).expect("valid CSV");
+        let id = identify(
+            &readings,
+            IdentifyOptions {
+                // the pack gives its rated force where the rig was built
+                reference_height_m: Some(H_START_M),
+            },
+        )
+        .expect("fit");
+        assert!(id.status.is_solved(), "{:?}", id.status);
+        assert!(id.confounded.is_empty(), "{:?}", id.confounded);
+        let v = |j: usize| id.parameters[j].value.expect("identified");
+        let trend = id.trend_fraction_per_m.expect("trend identified");
+        let bias = [
+            ("force_n", v(0) - truth.spring.total_force_n),
+            (
+                "trend_fraction_per_m",
+                trend - truth.spring.trend_fraction_per_m,
+            ),
+            ("friction_band_n", v(2) - truth.spring.friction_n),
+            ("guide_friction", v(3) - truth.guide.friction_coefficient),
+        ];
+        for ((name, b), tolerance) in bias.into_iter().zip(tolerances) {
+            eprintln!(
+                "identify on the dynamic rig, {label}: bias on {name} = {b:+.4} (±{tolerance})"
+            );
+            assert!(
+                b.abs() < tolerance,
+                "{label}: {name} bias {b} beyond ±{tolerance}"
+            );
+        }
+        id.rms_residual_n
+    };
+    let rms_clean = fit(0.0, [0.05, 0.002, 0.2, 0.002], "no scale noise");
+    assert!(rms_clean < 0.05, "model error rms {rms_clean} N");
+    let rms = fit(0.2, [0.5, 0.01, 0.3, 0.01], "σ = 0.2 N");
+    assert!((rms - 0.2).abs() < 0.06, "rms {rms}");
+}
