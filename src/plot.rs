@@ -210,6 +210,42 @@ pub fn xy_chart_with_references(
     style: Style,
     references: &[Reference],
 ) -> Result<(), PlotError> {
+    xy_chart_with_bands(
+        path,
+        title,
+        x_label,
+        y_label,
+        series,
+        style,
+        references,
+        &[],
+    )
+}
+
+/// An interval band drawn behind series `series` (index into the chart's
+/// series, in its colour, translucent): `(x, low, high)` per point, e.g. the
+/// 95 % interval of a mean over seeds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    /// Index of the series the band belongs to.
+    pub series: usize,
+    /// `(x, low, high)`, in x order; non-finite entries are skipped.
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+/// [`xy_chart_with_references`] with interval bands behind the series, which
+/// the y range includes.
+#[allow(clippy::too_many_arguments)]
+pub fn xy_chart_with_bands(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    style: Style,
+    references: &[Reference],
+    bands: &[Band],
+) -> Result<(), PlotError> {
     let err = draw_err(path);
     register_font().map_err(&err)?;
     let all = || series.iter().flat_map(|s| s.points.iter().copied());
@@ -218,11 +254,18 @@ pub fn xy_chart_with_references(
         message: format!("no finite points for `{y_label}` against `{x_label}`"),
     };
     let (x0, x1) = bounds(all().filter(|p| p.1.is_finite()).map(|p| p.0)).ok_or_else(no_data)?;
+    let band_points = || {
+        bands
+            .iter()
+            .flat_map(|b| b.points.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite() && p.2.is_finite())
+    };
     let (y0, y1) = bounds(
         all()
             .filter(|p| p.0.is_finite())
             .map(|p| p.1)
-            .chain(references.iter().map(|r| r.y)),
+            .chain(references.iter().map(|r| r.y))
+            .chain(band_points().flat_map(|p| [p.1, p.2])),
     )
     .ok_or_else(no_data)?;
     // room above the data for the legend (top right), so that it covers none
@@ -237,6 +280,29 @@ pub fn xy_chart_with_references(
     let root = BitMapBackend::new(path, CHART_SIZE_PX).into_drawing_area();
     let mut chart = new_chart(&root, title, x0..x1, y0..y1).map_err(&err)?;
     draw_mesh(&mut chart, x_label, y_label, None).map_err(&err)?;
+    for band in bands {
+        let pts: Vec<(f64, f64, f64)> = band
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite() && p.2.is_finite())
+            .collect();
+        if pts.len() < 2 {
+            continue;
+        }
+        // the polygon: the upper edge left to right, the lower back
+        let outline: Vec<(f64, f64)> = pts
+            .iter()
+            .map(|p| (p.0, p.2))
+            .chain(pts.iter().rev().map(|p| (p.0, p.1)))
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                outline,
+                color(band.series).mix(0.2).filled(),
+            )))
+            .map_err(|e| err(e.to_string()))?;
+    }
     for (i, s) in series.iter().enumerate() {
         let c = color(i);
         let points: Vec<(f64, f64)> = s

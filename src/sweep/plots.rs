@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use super::error::SweepError;
 use super::results::Results;
 use super::study::{PlotKind, PlotSpec};
-use crate::plot::{Series, Style, category_chart, histogram_chart, xy_chart};
+use crate::plot::{Band, Series, Style, category_chart, histogram_chart, xy_chart_with_bands};
 
 /// Bins of a histogram.
 pub const HISTOGRAM_BINS: usize = 20;
@@ -113,18 +113,45 @@ pub fn draw(
                 .iter()
                 .all(|r| num(results.cell(r, &spec.x)).is_finite());
             if numeric_x {
-                let series: Vec<Series> = keys
+                let raw: Vec<Vec<(f64, f64)>> = keys
                     .iter()
-                    .map(|(label, y, g)| {
+                    .map(|(_, y, g)| {
                         let mut points: Vec<(f64, f64)> = rows
                             .iter()
                             .filter(|r| in_group(r, g))
                             .map(|r| (num(results.cell(r, &spec.x)), num(results.cell(r, y))))
                             .collect();
                         points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        points
+                    })
+                    .collect();
+                // Replicates (a study's `seeds`, or any repeated x): a line
+                // chart draws the mean at each x with its 95 % interval as a
+                // band (Student's t, as `gap`); results.csv keeps every run.
+                let replicated = spec.kind == PlotKind::Line
+                    && raw
+                        .iter()
+                        .any(|pts| pts.windows(2).any(|w| w[0].0 == w[1].0));
+                let mut bands = Vec::new();
+                let series: Vec<Series> = keys
+                    .iter()
+                    .zip(raw)
+                    .enumerate()
+                    .map(|(i, ((label, _, _), points))| {
+                        if !replicated {
+                            return Series {
+                                label: label.clone(),
+                                points,
+                            };
+                        }
+                        let (means, band) = means_with_intervals(&points);
+                        bands.push(Band {
+                            series: i,
+                            points: band,
+                        });
                         Series {
-                            label: label.clone(),
-                            points,
+                            label: format!("{label} (mean, 95 % interval)"),
+                            points: means,
                         }
                     })
                     .collect();
@@ -133,7 +160,8 @@ pub fn draw(
                 } else {
                     Style::Scatter
                 };
-                xy_chart(path, title, &spec.x, &y_label, &series, style).map_err(plot_err)
+                xy_chart_with_bands(path, title, &spec.x, &y_label, &series, style, &[], &bands)
+                    .map_err(plot_err)
             } else {
                 // Text x: categories in order of first appearance.
                 let mut categories: Vec<String> = Vec::new();
@@ -267,5 +295,40 @@ mod tests {
                 f.display()
             );
         }
+    }
+}
+
+/// The points of one series grouped by equal x (sorted by x): the mean at
+/// each x and its 95 % Student-t interval `(x, low, high)` ([`Estimate::of`];
+/// NaN ends with a single value).
+///
+/// [`Estimate::of`]: crate::gap::stats::Estimate::of
+fn means_with_intervals(points: &[(f64, f64)]) -> (Vec<(f64, f64)>, Vec<(f64, f64, f64)>) {
+    let mut means = Vec::new();
+    let mut band = Vec::new();
+    for chunk in points.chunk_by(|a, b| a.0 == b.0) {
+        let ys: Vec<f64> = chunk.iter().map(|p| p.1).collect();
+        let e = crate::gap::stats::Estimate::of(&ys);
+        means.push((chunk[0].0, e.mean));
+        band.push((chunk[0].0, e.low, e.high));
+    }
+    (means, band)
+}
+
+#[cfg(test)]
+mod band_tests {
+    use super::means_with_intervals;
+
+    /// Replicates at each x become one mean with the t interval of its
+    /// values: x = 1 has 2, 4, 6 (mean 4, sd 2, t₀.₉₇₅(2) = 4.303, half-width
+    /// 4.303·2/√3); a single value has no interval.
+    #[test]
+    fn replicates_become_means_with_t_intervals() {
+        let (means, band) = means_with_intervals(&[(1.0, 2.0), (1.0, 4.0), (1.0, 6.0), (2.0, 5.0)]);
+        assert_eq!(means, vec![(1.0, 4.0), (2.0, 5.0)]);
+        let half = 4.303 * 2.0 / 3f64.sqrt();
+        assert!((band[0].1 - (4.0 - half)).abs() < 1e-3, "{band:?}");
+        assert!((band[0].2 - (4.0 + half)).abs() < 1e-3, "{band:?}");
+        assert!(band[1].1.is_nan() && band[1].2.is_nan());
     }
 }
