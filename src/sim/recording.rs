@@ -100,7 +100,7 @@ impl SimRecorder {
             })?;
             recorder.log_reference(series::REQUIRED_OFFLOAD_N, sim.required_offload_n())?;
             let params = rig.rig.params();
-            if params.offload != rig::OffloadKind::Counterweight {
+            if params.offload == rig::OffloadKind::Springs {
                 recorder.log_reference(
                     series::RATED_SPRING_FORCE_N,
                     params.spring.rated_total_force_n(),
