@@ -26,29 +26,51 @@ fn at_rest(extra: &[&str]) -> Scenario {
     Scenario::builtin_with_overrides("magnecko-moon-rig-walk", &overrides).unwrap()
 }
 
-/// Mean vertical ground load over the last 0.5 s of a 2 s run, N.
+/// How long the robot is left to settle, s. The guide's capstan friction is
+/// regularised (`tanh(v / v_s)`, docs/rig-models.md): below v_s it damps
+/// the rope like a c = μφ·T/v_s ≈ 3.8 kN·s/m dashpot and holds nothing at
+/// rest, so the robot dropped 1 mm onto its feet sinks into its legs with a
+/// time constant of about 0.7 s (measured: 27.59 N at 2 s, 28.43 N at 4 s,
+/// 28.466 N from 6 s on, the frictionless balance).
+const SETTLE_S: f64 = 6.0;
+
+/// Mean vertical ground load over the last 0.5 s of a [`SETTLE_S`] run, N,
+/// after checking that the robot is at rest there (base and rope still to
+/// 10 µm/s).
 fn ground_load_at_rest_n(scenario: &Scenario) -> f64 {
     let r = run_scenario(
         scenario,
         &RunOptions {
-            duration_s: Some(2.0),
+            duration_s: Some(SETTLE_S),
             ..RunOptions::default()
         },
     )
     .unwrap();
-    let rows: Vec<f64> = r
+    let window: Vec<_> = r
         .samples
         .iter()
-        .filter(|s| s.t_s > 1.5)
-        .map(|s| s.ground_load_n)
+        .filter(|s| s.t_s > SETTLE_S - 0.5)
         .collect();
-    assert!(rows.len() > 10);
-    rows.iter().sum::<f64>() / rows.len() as f64
+    assert!(window.len() > 10);
+    for s in &window {
+        let vz_mps = s.base_lin_vel_world_mps[2];
+        let rope_mps = s.rig.as_ref().map_or(0.0, |r| r.output.spring_velocity_mps);
+        assert!(
+            vz_mps.abs() < 1e-5 && rope_mps.abs() < 1e-5,
+            "not at rest at {} s: the base sinks at {vz_mps} m/s, the rope moves at {rope_mps} m/s",
+            s.t_s
+        );
+    }
+    window.iter().map(|s| s.ground_load_n).sum::<f64>() / window.len() as f64
 }
 
 #[test]
 fn the_flagship_rig_run_presses_with_the_papers_28_48_n_at_rest() {
     let scenario = at_rest(&[]);
+    assert!(
+        scenario.rig.switches.guide_friction && scenario.rig.guide.friction_coefficient > 0.0,
+        "the flagship as shipped, guide friction included"
+    );
     let built = build_sim(&scenario).unwrap();
     // the robot as rigged: 14.85 kg without its battery + the hardware
     let hardware_kg = scenario.rig.attachment_mass_kg();
@@ -58,28 +80,21 @@ fn the_flagship_rig_run_presses_with_the_papers_28_48_n_at_rest() {
     let measured_n = scenario.rig.spring.rated_total_force_n();
     let expected_n = robot_kg * EARTH_GRAVITY_MPS2 - measured_n; // 28.48 N
     assert!((expected_n - 28.48).abs() < 0.01, "{expected_n}");
-    // The static balance: the guide's capstan friction left out, since at
-    // rest it holds whatever the last motion left (here the settle from
-    // 2 mm up: measured 27.14 N with it, docs/calibration.md).
-    let static_rig = at_rest(&["rig.switches.guide_friction=false"]);
-    let load_n = ground_load_at_rest_n(&static_rig);
+    // the flagship as shipped, every imperfection on
+    let load_n = ground_load_at_rest_n(&scenario);
     assert!(
         (load_n - expected_n).abs() < 0.5,
         "net vertical load at rest {load_n:.3} N, paper {expected_n:.2} N"
     );
-    // with the guide's friction: below the balance (the friction holds the
-    // robot up after it settled), by less than the capstan band
-    let with_friction_n = ground_load_at_rest_n(&scenario);
+    // at rest the guide's friction holds nothing: the same as without it
+    let frictionless_n = ground_load_at_rest_n(&at_rest(&["rig.switches.guide_friction=false"]));
     assert!(
-        with_friction_n < load_n && load_n - with_friction_n < 2.0,
-        "with guide friction {with_friction_n:.3} N against {load_n:.3} N"
+        (load_n - frictionless_n).abs() < 0.05,
+        "with guide friction {load_n:.3} N against {frictionless_n:.3} N without"
     );
     // measured at the spring instead, the hardware's weight comes off the
     // pull: the load rises by its weight (0.3 kg × 9.81 = 2.9 N)
-    let at_spring = ground_load_at_rest_n(&at_rest(&[
-        "rig.switches.guide_friction=false",
-        "rig.spring.measured_at=\"spring\"",
-    ]));
+    let at_spring = ground_load_at_rest_n(&at_rest(&["rig.spring.measured_at=\"spring\""]));
     let hardware_n = hardware_kg * EARTH_GRAVITY_MPS2;
     assert!(
         (at_spring - load_n - hardware_n).abs() < 0.5,
