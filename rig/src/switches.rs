@@ -173,11 +173,12 @@ rig_switches! {
             gantry.mode == FollowMode::Operator && s.gantry_lag && offload != OffloadKind::Ideal
         },
     },
-    /// Parasitic mass: the coils' effective mass along the rope and the
+    /// Parasitic mass: the coils' effective mass along the rope (the active
+    /// winch's drum and rotor inertia, reflected to the rope) and the
     /// attachment hardware. Off: neither (a counterweight keeps its own mass).
     parasitic_mass {
         label: "parasitic mass",
-        when_off: "no coil effective mass (a numerical 1 g floor remains, `MASS_FLOOR_KG`) and no attachment hardware; a counterweight keeps its own mass but loses its pulley inertia",
+        when_off: "no coil effective mass, and on the active rig no drum or rotor inertia (a numerical 1 g floor remains, `MASS_FLOOR_KG`), and no attachment hardware; a counterweight keeps its own mass but loses its pulley inertia",
         applied_in: "`rig::system` (the tensioner's mass), `rig::RigParams::attachment_mass_kg`",
         outside_rig: false,
     },

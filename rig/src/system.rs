@@ -538,11 +538,14 @@ impl Rig {
                                 .into(),
                         }
                     })?;
-                    (
-                        Tensioner::Active { force_n },
-                        params.winch.effective_mass_kg(),
-                        0.0,
-                    )
+                    // the drum's and the rotor's inertia along the rope
+                    // (winch::effective_mass_kg): the active rig's parasitic mass
+                    let mass_kg = if sw.parasitic_mass {
+                        params.winch.effective_mass_kg().max(MASS_FLOOR_KG)
+                    } else {
+                        MASS_FLOOR_KG
+                    };
+                    (Tensioner::Active { force_n }, mass_kg, 0.0)
                 }
                 OffloadKind::Ideal => {
                     let force_n = params.spring.rated_total_force_n();

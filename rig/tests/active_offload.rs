@@ -333,3 +333,22 @@ fn an_active_rig_needs_a_set_point_and_rejects_a_bad_one() {
     assert!(springs.set_tension_set_point_n(100.0).is_err());
     assert!(springs.tension_set_point_n().is_none());
 }
+
+#[test]
+fn the_winch_inertia_is_the_active_rigs_parasitic_mass_with_its_switch() {
+    let params = active(120.0);
+    let w = &params.winch;
+    let r = w.drum_radius_m;
+    // m_eff = (J_drum + G² J_rotor) / r², from the parameters, not the function
+    let expected_kg = (w.drum_inertia_kgm2 + w.gear_ratio.powi(2) * w.rotor_inertia_kgm2) / (r * r);
+    let rig = Rig::new(params.clone(), START, 0).expect("valid");
+    assert_relative_eq!(rig.tensioner_mass_kg(), expected_kg, max_relative = 1e-12);
+    assert!(
+        expected_kg > 0.5,
+        "the default winch is not inertia-free: {expected_kg} kg"
+    );
+    let mut off = params;
+    off.switches.parasitic_mass = false;
+    let rig = Rig::new(off, START, 0).expect("valid");
+    assert_eq!(rig.tensioner_mass_kg(), rig::system::MASS_FLOOR_KG);
+}
