@@ -245,7 +245,7 @@ fn every_example_study_expands_to_valid_runs_with_known_plot_columns() {
         }
     }
     assert_eq!(count, 5);
-    assert_eq!(optimizations, 1);
+    assert_eq!(optimizations, 2);
 }
 
 /// A study can sweep a parameter of the built-in walk: two gait periods give

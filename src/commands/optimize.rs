@@ -113,6 +113,16 @@ pub fn run(args: &OptimizeArgs) -> ExitCode {
             crate::outln!("  {path:<40} {}", cell_text(value));
         }
         crate::outln!("  objective {} = {}", r.objective, best.objective);
+        if let Some(d) = &r.best_objective_gap {
+            crate::outln!(
+                "  gap rig − ideal of {}: mean {:.4} [{:.4}, {:.4}] (95 %, paired, n = {})",
+                study.objective.name(),
+                d.mean,
+                d.mean - d.ci95_half,
+                d.mean + d.ci95_half,
+                d.n
+            );
+        }
     }
     let shown: Vec<&str> = std::iter::once(study.objective.name())
         .chain(study.constraints.iter().map(|c| c.figure.name()))

@@ -57,6 +57,10 @@ pub fn write_all(
         }))).collect::<serde_json::Map<_, _>>(),
         "constraints": report.constraints,
         "ideal": report.ideal,
+        "objective_gap": report.best_objective_gap.as_ref().map(|d| serde_json::json!({
+            "n": d.n, "mean": finite(d.mean), "std": finite(d.std),
+            "ci95_low": finite(d.mean - d.ci95_half), "ci95_high": finite(d.mean + d.ci95_half),
+        })),
         "candidates": report.candidates.len(),
         "runs_now": report.ran,
         "runs_reused": report.reused,

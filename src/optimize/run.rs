@@ -168,6 +168,10 @@ pub struct OptimizeReport {
     pub feasible: bool,
     /// Every figure at the best design over the seeds (name, stats).
     pub best_figures: Vec<(String, Stats)>,
+    /// With `objective_gap_to_ideal`: the best design's paired differences
+    /// rig − ideal of the objective figure over the seeds (their mean's
+    /// magnitude is the objective).
+    pub best_objective_gap: Option<Stats>,
     /// The constraints at the best design.
     pub constraints: Vec<ConstraintReport>,
     /// The ideal references of gap constraints.
@@ -250,6 +254,8 @@ struct Evaluator<'a, F> {
     run: &'a F,
     candidates: Mutex<Vec<Candidate>>,
     ideal: Vec<Option<(IdealReference, Vec<f64>)>>,
+    /// The ideal reference of the objective (`objective_gap_to_ideal`).
+    objective_ideal: Option<(IdealReference, Vec<f64>)>,
     counts: Mutex<(usize, usize, usize)>,
 }
 
@@ -431,7 +437,11 @@ where
         };
         let series = |f: Figure| -> Vec<f64> { figures.iter().map(|x| x.get(f)).collect() };
         let stat = |values: &[f64]| self.statistic(values);
-        candidate.objective = stat(&series(study.objective));
+        candidate.objective = match &self.objective_ideal {
+            // |mean of d_s|, d_s = rig_s − ideal_s, paired by seed
+            Some((_, ideal)) => paired_gap(&series(study.objective), ideal).0,
+            None => stat(&series(study.objective)),
+        };
         if !candidate.objective.is_finite() {
             candidate.failure = Some(format!(
                 "the objective {} is not a number in these runs",
@@ -475,12 +485,7 @@ where
     /// half-width of its 95 % interval.
     fn constrained(&self, i: usize, values: &[f64], stat: &dyn Fn(&[f64]) -> f64) -> (f64, f64) {
         match &self.ideal[i] {
-            Some((_, ideal)) => {
-                // Paired by seed: d_s = rig_s − ideal_s.
-                let d: Vec<f64> = values.iter().zip(ideal).map(|(r, i)| r - i).collect();
-                let s = Stats::of(&d);
-                (s.mean.abs(), s.ci95_half)
-            }
+            Some((_, ideal)) => paired_gap(values, ideal),
             None => (stat(values), Stats::of(values).ci95_half),
         }
     }
@@ -537,6 +542,28 @@ where
             });
         }
         Ok((figures, constraints))
+    }
+
+    /// The paired differences rig − ideal of the objective figure at the
+    /// design `values` (its runs are in the cache); `None` when a run failed.
+    fn objective_differences(
+        &self,
+        values: &[String],
+        ideal: &[f64],
+    ) -> Result<Option<Stats>, OptimizeError> {
+        let jobs = self.candidate_jobs(values);
+        let cache = self.cache.lock().map_err(|_| poisoned())?;
+        let rig: Option<Vec<f64>> = jobs
+            .iter()
+            .map(|j| match cache.get(&key(&j.cells)) {
+                Some(Ok(f)) => Some(f.get(self.study.objective)),
+                _ => None,
+            })
+            .collect();
+        Ok(rig.map(|rig| {
+            let d: Vec<f64> = rig.iter().zip(ideal).map(|(r, i)| r - i).collect();
+            Stats::of(&d)
+        }))
     }
 
     /// The study's statistic (mean or quantile) of replicate values.
@@ -724,10 +751,13 @@ where
         run,
         candidates: Mutex::new(Vec::new()),
         ideal: vec![None; study.constraints.len()],
+        objective_ideal: None,
         counts: Mutex::new((0, 0, 0)),
     };
     if study.needs_ideal() {
-        eval.ideal = ideal_references(&eval)?;
+        let (constraints, objective) = ideal_references(&eval)?;
+        eval.ideal = constraints;
+        eval.objective_ideal = objective;
     }
 
     let (lo, hi): (Vec<f64>, Vec<f64>) = study.variables.iter().map(|v| v.search_bounds()).unzip();
@@ -753,19 +783,27 @@ where
     let mut report = OptimizeReport {
         study: study.name.clone(),
         variables: study.variables.iter().map(|v| v.path.clone()).collect(),
-        objective: study.objective.name().to_owned(),
+        objective: study.objective_label(),
         maximize: study.goal == Goal::Maximize,
         feasible: best.is_some_and(|i| candidates[i].feasible()),
         candidates,
         best,
         best_figures: Vec::new(),
+        best_objective_gap: None,
         constraints: Vec::new(),
-        ideal: eval
-            .ideal
-            .iter()
-            .flatten()
-            .map(|(r, _)| r.clone())
-            .collect(),
+        ideal: {
+            let mut refs: Vec<IdealReference> = Vec::new();
+            for (r, _) in eval
+                .objective_ideal
+                .iter()
+                .chain(eval.ideal.iter().flatten())
+            {
+                if !refs.iter().any(|x| x.figure == r.figure) {
+                    refs.push(r.clone());
+                }
+            }
+            refs
+        },
         ran,
         reused,
         failed,
@@ -774,6 +812,12 @@ where
     };
     if let Some(best) = report.best_candidate().cloned() {
         let (figures, constraints) = eval.at_best(&best.values)?;
+        if let Some((_, ideal)) = &eval.objective_ideal
+            && let Some((_, rig)) = figures.iter().find(|(n, _)| n == study.objective.name())
+            && rig.n == ideal.len()
+        {
+            report.best_objective_gap = eval.objective_differences(&best.values, ideal)?;
+        }
         report.best_figures = figures;
         report.constraints = constraints;
     }
@@ -781,11 +825,23 @@ where
     Ok(report)
 }
 
+/// |mean of d_s| and the half-width of its 95 % interval, d_s = rig_s −
+/// ideal_s paired by seed.
+fn paired_gap(values: &[f64], ideal: &[f64]) -> (f64, f64) {
+    let d: Vec<f64> = values.iter().zip(ideal).map(|(r, i)| r - i).collect();
+    let s = Stats::of(&d);
+    (s.mean.abs(), s.ci95_half)
+}
+
+/// Each gap constraint's ideal reference, and the objective's.
+type IdealReferences = (
+    Vec<Option<(IdealReference, Vec<f64>)>>,
+    Option<(IdealReference, Vec<f64>)>,
+);
+
 /// The ideal runs of the base scenario, one per seed, and each gap
-/// constraint's reference.
-fn ideal_references<F>(
-    eval: &Evaluator<'_, F>,
-) -> Result<Vec<Option<(IdealReference, Vec<f64>)>>, OptimizeError>
+/// constraint's reference and the objective's (`objective_gap_to_ideal`).
+fn ideal_references<F>(eval: &Evaluator<'_, F>) -> Result<IdealReferences, OptimizeError>
 where
     F: Fn(&Scenario) -> Outcome + Sync,
 {
@@ -818,26 +874,29 @@ where
         .map(|o| o.as_ref())
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| OptimizeError::Ideal(e.clone()))?;
-    Ok(study
+    let reference = |figure: Figure| {
+        let values: Vec<f64> = figures.iter().map(|f| f.get(figure)).collect();
+        let stats = Stats::of(&values);
+        let n = stats.n.max(1) as f64;
+        let noise_floor = t975(stats.n.saturating_sub(1)) * stats.std * (2.0 / n).sqrt();
+        (
+            IdealReference {
+                figure: figure.name().to_owned(),
+                stats,
+                noise_floor,
+            },
+            values,
+        )
+    };
+    let constraints = study
         .constraints
         .iter()
-        .map(|c| {
-            c.gap_to_ideal.then(|| {
-                let values: Vec<f64> = figures.iter().map(|f| f.get(c.figure)).collect();
-                let stats = Stats::of(&values);
-                let n = stats.n.max(1) as f64;
-                let noise_floor = t975(stats.n.saturating_sub(1)) * stats.std * (2.0 / n).sqrt();
-                (
-                    IdealReference {
-                        figure: c.figure.name().to_owned(),
-                        stats,
-                        noise_floor,
-                    },
-                    values,
-                )
-            })
-        })
-        .collect())
+        .map(|c| c.gap_to_ideal.then(|| reference(c.figure)))
+        .collect();
+    let objective = study
+        .objective_gap_to_ideal
+        .then(|| reference(study.objective));
+    Ok((constraints, objective))
 }
 
 #[cfg(test)]
@@ -941,6 +1000,45 @@ mod tests {
         );
         let parsed: toml::Table = toml::from_str(&fragment).unwrap();
         assert_eq!(parsed["rig"]["spring"]["coil_count"].as_integer(), Some(3));
+    }
+
+    #[test]
+    fn an_objective_gap_to_ideal_finds_the_design_nearest_the_ideal_run() {
+        // The ideal run gives mean_power_w = −0.5 + 0.01·seed, the rig `fake`'s
+        // (h − 2.1)² + (coils − 3)² + mode + 0.01·seed: the gap, paired by
+        // seed, is (h − 2.1)² + (coils − 3)² + mode + 0.5, 0.5 at best
+        // (h = 2.1, motorized, 3 coils). The figure itself (the rig's power)
+        // has the same optimum; a gap whose sign can change would not, so the
+        // ideal lies below every candidate here to keep the optimum unique.
+        let s = study("objective_gap_to_ideal = true\n");
+        let run = |sc: &Scenario| {
+            if matches!(sc.environment, crate::scenario::Environment::Ideal { .. }) {
+                let mut f = Figures::nan();
+                f.set(Figure::MeanPowerW, -0.5 + 0.01 * sc.sim.seed as f64);
+                f.set(Figure::MaxRadialErrorN, 0.0);
+                Ok(f)
+            } else {
+                fake(sc)
+            }
+        };
+        let dir = temp_dir("objective-gap");
+        let r = optimize(&s, &dir, &OptimizeOptions::default(), &run).unwrap();
+        let b = best(&r);
+        let h: f64 = b.values[0].parse().unwrap();
+        assert!((h - 2.1).abs() <= 0.05, "h = {h}");
+        assert_eq!(b.values[1], "\"motorized\"");
+        assert_eq!(b.values[2], "3");
+        assert!(
+            (b.objective - 0.5 - (h - 2.1).powi(2)).abs() < 1e-12,
+            "{}",
+            b.objective
+        );
+        assert_eq!(r.objective, "|gap(mean_power_w)|");
+        // the ideal runs are reported, one per seed
+        assert_eq!(r.ideal.len(), 1);
+        assert_eq!(r.ideal[0].figure, "mean_power_w");
+        assert_eq!(r.ideal[0].stats.n, 2);
+        assert!((r.ideal[0].stats.mean + 0.495).abs() < 1e-12);
     }
 
     #[test]

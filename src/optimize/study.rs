@@ -122,6 +122,12 @@ pub struct OptimizeSpec {
     /// The figure to optimise.
     #[serde(default)]
     pub objective: Option<String>,
+    /// Optimise the gap |rig − ideal| of the objective figure instead of the
+    /// figure: the mean of the differences paired by seed with the ideal run
+    /// (`gap`'s, at the target gravity) of the base scenario, as a gap
+    /// constraint takes it. Needs `statistic = "mean"`. Default false.
+    #[serde(default)]
+    pub objective_gap_to_ideal: bool,
     /// Minimise or maximise. Default minimize.
     #[serde(default)]
     pub goal: Goal,
@@ -326,6 +332,8 @@ pub struct OptimizeStudy {
     pub variables: Vec<Variable>,
     /// The objective figure.
     pub objective: Figure,
+    /// Whether the objective is the figure's gap |rig − ideal|.
+    pub objective_gap_to_ideal: bool,
     /// Minimise or maximise.
     pub goal: Goal,
     /// Mean or quantile.
@@ -576,6 +584,22 @@ impl OptimizeStudy {
                 gap_to_ideal: c.gap_to_ideal,
             });
         }
+        if spec.objective_gap_to_ideal {
+            if spec.statistic != Statistic::Mean {
+                return Err(bad(
+                    "objective_gap_to_ideal takes the mean of the paired differences: \
+                     use statistic = \"mean\""
+                        .to_owned(),
+                ));
+            }
+            if let Some(v) = variables.iter().find(|v| !v.path.starts_with("rig.")) {
+                return Err(bad(format!(
+                    "objective_gap_to_ideal compares with the base scenario's ideal run, which \
+                     only `rig.*` variables leave unchanged; variable `{}` would change it",
+                    v.path
+                )));
+            }
+        }
         let base = resolve_base(&file.base, base_dir).map_err(bad)?;
         let name = file.name.clone().unwrap_or_else(|| default_name.to_owned());
         check_study_name(&name).map_err(bad)?;
@@ -589,6 +613,7 @@ impl OptimizeStudy {
             set: file.set,
             variables,
             objective,
+            objective_gap_to_ideal: spec.objective_gap_to_ideal,
             goal: spec.goal,
             statistic: spec.statistic,
             quantile,
@@ -608,9 +633,19 @@ impl OptimizeStudy {
         self.particles * (self.iterations as usize + 1) * self.seeds.len()
     }
 
-    /// Whether a constraint needs the ideal runs.
+    /// Whether the objective or a constraint needs the ideal runs.
     pub fn needs_ideal(&self) -> bool {
-        self.constraints.iter().any(|c| c.gap_to_ideal)
+        self.objective_gap_to_ideal || self.constraints.iter().any(|c| c.gap_to_ideal)
+    }
+
+    /// The objective's column name: the figure (`max_radial_error_n`) or
+    /// its gap (`|gap(mean_power_w)|`).
+    pub fn objective_label(&self) -> String {
+        if self.objective_gap_to_ideal {
+            format!("|gap({})|", self.objective.name())
+        } else {
+            self.objective.name().to_owned()
+        }
     }
 }
 
@@ -669,6 +704,12 @@ mod tests {
         assert_eq!(coils.decode(4.5), "4");
         assert_eq!(coils.decode(2.49), "2");
         assert_eq!(s.constraints[0].max, Some(Bound::NoiseFloor));
+        assert!(!s.objective_gap_to_ideal);
+        assert_eq!(s.objective_label(), "max_radial_error_n");
+        let gap =
+            load(&GOOD.replace("[optimize]", "[optimize]\nobjective_gap_to_ideal = true")).unwrap();
+        assert!(gap.objective_gap_to_ideal && gap.needs_ideal());
+        assert_eq!(gap.objective_label(), "|gap(max_radial_error_n)|");
     }
 
     #[test]
@@ -706,6 +747,20 @@ mod tests {
             (
                 GOOD.replace("rig.spring.coil_count", "sim.dt_s"),
                 "would change it",
+            ),
+            (
+                GOOD.replace(
+                    "[optimize]",
+                    "[optimize]\nobjective_gap_to_ideal = true\nstatistic = \"quantile\"\nquantile = 0.9",
+                ),
+                "use statistic = \"mean\"",
+            ),
+            (
+                GOOD.replace("gap_to_ideal = true\n", "")
+                    .replace("max = \"noise_floor\"", "max = 1.0")
+                    .replace("[optimize]", "[optimize]\nobjective_gap_to_ideal = true")
+                    .replace("rig.spring.coil_count", "sim.dt_s"),
+                "objective_gap_to_ideal compares with",
             ),
         ];
         for (text, expected) in cases {
