@@ -51,6 +51,10 @@ pub struct Layout {
     /// that the legends (top left) sit over the empty part left of t = 0.
     /// `None`: rerun's default range (all data; legends over the data).
     pub duration_s: Option<f64>,
+    /// Title of the tensioner's plot (group [`super::series::SPRINGS`]) when
+    /// the tensioner is not a spring pack, e.g. `"winch payout [m]"`; `None`:
+    /// the group's title, "spring extension [m]".
+    pub tensioner_title: Option<&'static str>,
 }
 
 /// Share of the run's length left empty before t = 0 in the plots, for the
@@ -164,8 +168,12 @@ pub fn blueprint_for(layout: &Layout) -> (Blueprint, Vec<Property>) {
             .iter()
             .filter(|g| g.column == column && layout.groups.contains(&g.name))
             .map(|g| {
+                let title = match layout.tensioner_title {
+                    Some(title) if g.name == super::series::SPRINGS => title,
+                    _ => g.title,
+                };
                 plot_view(
-                    g.title,
+                    title,
                     layout
                         .prefixes
                         .iter()

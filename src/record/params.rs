@@ -48,6 +48,12 @@ pub struct RecorderParams {
     /// drop (an error return or a panic unwinding), but not if the process is
     /// killed. Range: 1 ..= 100 000.
     pub flush_every_steps: usize,
+
+    /// What the bar at `spring_bar_offset_m` draws: the tensioner's travel
+    /// along the rope, named in the bar's label. Default `"spring
+    /// extension"`; the coupled simulation names an active rig's `"winch
+    /// payout"` and a counterweight's `"counterweight travel"`.
+    pub tensioner_label: String,
 }
 
 impl Default for RecorderParams {
@@ -59,6 +65,7 @@ impl Default for RecorderParams {
             offload_error_arrow_offset_m: [0.15, 0.0, 0.0],
             spring_bar_offset_m: [0.0, 0.25, 0.0],
             flush_every_steps: 1000,
+            tensioner_label: "spring extension".to_owned(),
         }
     }
 }

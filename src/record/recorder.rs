@@ -525,6 +525,7 @@ impl Recorder {
     }
 
     fn log_static_styles(&self) -> Result<(), RecordError> {
+        let p = &self.params;
         self.stream
             .log_static(self.prefix.clone(), &ViewCoordinates::RIGHT_HAND_Z_UP())?;
         self.stream.log_static(
@@ -538,10 +539,9 @@ impl Recorder {
             &LineStrips3D::update_fields()
                 .with_radii([SPRING_BAR_RADIUS_M])
                 .with_colors([rgb(colors::SPRINGS)])
-                .with_labels(["spring extension, 1 m per m"])
+                .with_labels([format!("{}, 1 m per m", p.tensioner_label)])
                 .with_show_labels(false),
         )?;
-        let p = &self.params;
         for (entity, color, label) in [
             (
                 &self.rope.tension,

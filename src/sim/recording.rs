@@ -85,6 +85,7 @@ impl SimRecorder {
         };
         let recorder = recorder.with_params(RecorderParams {
             flush_every_steps: batch_steps,
+            tensioner_label: tensioner_travel(sim).0.to_owned(),
             ..RecorderParams::default()
         })?;
         let mut recorder = recorder;
@@ -272,6 +273,24 @@ fn layout(sim: &CoupledSim) -> Layout {
         events: false,
         camera: Some(camera),
         duration_s: None,
+        tensioner_title: tensioner_travel(sim).1,
+    }
+}
+
+/// What the tensioner's travel along the rope (`spring_extension_m` of the
+/// rig's output) is on this rig: the 3D bar's label and, where it is not a
+/// spring pack's extension, the plot's title.
+fn tensioner_travel(sim: &CoupledSim) -> (&'static str, Option<&'static str>) {
+    match sim.rig().map(|rig| rig.rig.params().offload) {
+        Some(rig::OffloadKind::Active) => ("winch payout", Some("winch payout [m]")),
+        Some(rig::OffloadKind::Counterweight) => {
+            ("counterweight travel", Some("counterweight travel [m]"))
+        }
+        Some(rig::OffloadKind::Ideal) => (
+            "rope travel at the ideal force",
+            Some("rope travel at the ideal force [m]"),
+        ),
+        Some(rig::OffloadKind::Springs) | None => ("spring extension", None),
     }
 }
 
