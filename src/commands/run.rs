@@ -177,6 +177,15 @@ pub fn summary_table(s: &Summary) -> String {
             ),
         ));
     }
+    for x in &s.joint_speed_over_limit {
+        rows.push((
+            "velocity limit",
+            format!(
+                "{} reached {:.2} rad/s, over its {:.2} rad/s limit for {:.3} s (reported, not enforced)",
+                x.joint, x.max_speed_radps, x.limit_radps, x.time_over_s
+            ),
+        ));
+    }
     rows.push((
         "speed",
         format!(

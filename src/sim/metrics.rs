@@ -134,6 +134,12 @@ pub struct Summary {
     /// from `summary.json` otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub winch: Option<WinchSummary>,
+    /// The joints whose speed exceeded their velocity limit (the URDF's
+    /// `<limit velocity>` or an actuator group's `velocity_limit_radps`) at
+    /// a control step, in joint order; absent from `summary.json` when none
+    /// did. The twin reports velocity limits; it does not enforce them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub joint_speed_over_limit: Vec<JointSpeedExcess>,
     /// Physics steps per wall-clock second (timing).
     #[serde(skip)]
     pub steps_per_s: f64,
@@ -167,6 +173,20 @@ pub struct WinchSummary {
     pub saturated_s: f64,
     /// When it first saturated, s; `null` when it never did.
     pub first_saturation_s: Option<f64>,
+}
+
+/// A joint that ran faster than its velocity limit (`summary.json`'s
+/// `joint_speed_over_limit`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointSpeedExcess {
+    /// The joint.
+    pub joint: String,
+    /// Its velocity limit, rad/s (m/s for a prismatic joint).
+    pub limit_radps: f64,
+    /// The largest |q̇| at a control step, rad/s.
+    pub max_speed_radps: f64,
+    /// Control steps with |q̇| above the limit, times the control period, s.
+    pub time_over_s: f64,
 }
 
 /// The machine-dependent part of a run's summary: `timing.json`.
@@ -278,6 +298,9 @@ pub struct SummaryAccumulator {
     pose_applies: bool,
     /// (t, forward velocity) per control step.
     forward_velocity: Vec<(f64, f64)>,
+    /// Per actuated joint: name, velocity limit (finite and positive, else
+    /// not checked), the largest |q̇| seen and the time above the limit.
+    speed_limits: Vec<(String, f64, f64, f64)>,
 }
 
 impl SummaryAccumulator {
@@ -311,6 +334,12 @@ impl SummaryAccumulator {
             pose_applies: scenario.controller.kind == crate::scenario::ControllerKind::Pose
                 || scenario.command.has_pose_command(),
             forward_velocity: Vec::new(),
+            speed_limits: sim
+                .world()
+                .model()
+                .actuated_joints()
+                .map(|j| (j.name.clone(), j.limits.velocity, 0.0, 0.0))
+                .collect(),
         }
     }
 
@@ -342,6 +371,14 @@ impl SummaryAccumulator {
         }
         if record.fallen && self.fall_time_s.is_none() {
             self.fall_time_s = Some(record.t_s);
+        }
+        let dt_s = record.t_s - self.last_t_s;
+        for ((_, limit, max, over_s), qd) in self.speed_limits.iter_mut().zip(&record.qd_radps) {
+            let speed = qd.abs();
+            *max = max.max(speed);
+            if limit.is_finite() && *limit > 0.0 && speed > *limit {
+                *over_s += dt_s;
+            }
         }
         self.last_t_s = record.t_s;
         self.forward_velocity.push((record.t_s, record.actual[0]));
@@ -430,6 +467,17 @@ impl SummaryAccumulator {
                 saturated_s: w.saturated_s,
                 first_saturation_s: stats.winch_first_saturation_s,
             }),
+            joint_speed_over_limit: self
+                .speed_limits
+                .iter()
+                .filter(|(_, limit, max, _)| limit.is_finite() && *limit > 0.0 && max > limit)
+                .map(|(joint, limit, max, over_s)| JointSpeedExcess {
+                    joint: joint.clone(),
+                    limit_radps: *limit,
+                    max_speed_radps: *max,
+                    time_over_s: *over_s,
+                })
+                .collect(),
             steps_per_s: stats.steps as f64 / wall_s,
             real_time_factor: duration_s / wall_s,
             wall_time_s: wall_s,
