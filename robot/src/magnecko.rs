@@ -405,5 +405,6 @@ pub fn power_params() -> PowerParams {
             torque_constant_nm_per_a: TORQUE_CONSTANT_NM_PER_A,
             winding_resistance_ohm: WINDING_RESISTANCE_OHM,
         }),
+        joint_motors: Vec::new(),
     }
 }

@@ -43,7 +43,7 @@ pub struct MotorParams {
 }
 
 /// Power-model parameters.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PowerParams {
     /// Recuperation efficiency η_recup (-), default 0 (no recuperation assumed;
@@ -54,6 +54,12 @@ pub struct PowerParams {
     /// robot's motors.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motor: Option<MotorParams>,
+    /// One motor per joint, in the model's joint order, for a robot whose
+    /// joints have different motors (a profile's groups declaring different
+    /// `motor`s). When not empty it replaces `motor`; its length must be the
+    /// joint count. Default empty.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub joint_motors: Vec<MotorParams>,
 }
 
 impl PowerParams {
@@ -76,27 +82,42 @@ impl PowerParams {
             (0.0..=1.0).contains(&self.eta_recup),
             "[0, 1]",
         )?;
-        let Some(motor) = self.motor else {
-            return Ok(());
-        };
-        check(
-            "motor.gear_ratio",
-            motor.gear_ratio,
-            motor.gear_ratio > 0.0,
-            "> 0",
-        )?;
-        check(
-            "motor.torque_constant_nm_per_a",
-            motor.torque_constant_nm_per_a,
-            motor.torque_constant_nm_per_a > 0.0,
-            "> 0",
-        )?;
-        check(
-            "motor.winding_resistance_ohm",
-            motor.winding_resistance_ohm,
-            motor.winding_resistance_ohm >= 0.0,
-            ">= 0",
-        )
+        for motor in self.motor.iter().chain(&self.joint_motors) {
+            check(
+                "motor.gear_ratio",
+                motor.gear_ratio,
+                motor.gear_ratio > 0.0,
+                "> 0",
+            )?;
+            check(
+                "motor.torque_constant_nm_per_a",
+                motor.torque_constant_nm_per_a,
+                motor.torque_constant_nm_per_a > 0.0,
+                "> 0",
+            )?;
+            check(
+                "motor.winding_resistance_ohm",
+                motor.winding_resistance_ohm,
+                motor.winding_resistance_ohm >= 0.0,
+                ">= 0",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Whether the winding loss can be computed: a motor for every joint
+    /// (`motor`, or `joint_motors`).
+    pub fn is_configured(&self) -> bool {
+        self.motor.is_some() || !self.joint_motors.is_empty()
+    }
+
+    /// Joint `k`'s motor: its entry of `joint_motors`, else `motor`.
+    pub fn motor_of(&self, k: usize) -> Option<&MotorParams> {
+        if self.joint_motors.is_empty() {
+            self.motor.as_ref()
+        } else {
+            self.joint_motors.get(k)
+        }
     }
 }
 
@@ -127,7 +148,7 @@ impl PowerSample {
     pub fn zero(params: &PowerParams) -> Self {
         Self {
             mechanical_w: 0.0,
-            winding_w: params.motor.map(|_| 0.0),
+            winding_w: params.is_configured().then_some(0.0),
         }
     }
 
@@ -162,19 +183,23 @@ impl PowerSample {
 }
 
 /// Per-step power summed over joints (torques and velocities in model joint
-/// order); the winding loss only when a motor is configured.
+/// order); the winding loss only when a motor is configured, each joint's
+/// with its own motor ([`PowerParams::motor_of`]; a joint beyond
+/// `joint_motors` leaves the winding loss not configured).
 pub fn power_sample(tau_nm: &[f64], qdot_radps: &[f64], params: &PowerParams) -> PowerSample {
     let mut mechanical_w = 0.0;
     for (t, v) in tau_nm.iter().zip(qdot_radps) {
         mechanical_w += joint_mechanical_power_w(*t, *v, params.eta_recup);
     }
-    let winding_w = params.motor.map(|motor| {
-        let mut w = 0.0;
-        for t in tau_nm {
-            w += winding_loss_w(*t, &motor);
-        }
-        w
-    });
+    let winding_w = if params.is_configured() {
+        tau_nm
+            .iter()
+            .enumerate()
+            .map(|(k, t)| params.motor_of(k).map(|m| winding_loss_w(*t, m)))
+            .sum::<Option<f64>>()
+    } else {
+        None
+    };
     PowerSample {
         mechanical_w,
         winding_w,
@@ -211,13 +236,14 @@ impl PowerMeter {
                 allowed: "> 0",
             });
         }
+        let zero = PowerSample::zero(&params);
         Ok(Self {
             params,
             window_s,
             window: VecDeque::new(),
-            window_sum: PowerSample::zero(&params),
+            window_sum: zero,
             window_time_s: 0.0,
-            energy_j: PowerSample::zero(&params),
+            energy_j: zero,
             time_s: 0.0,
             touchdowns: vec![0; num_feet],
             last_contact: vec![true; num_feet],
@@ -297,6 +323,7 @@ mod tests {
                 torque_constant_nm_per_a: 0.1,
                 winding_resistance_ohm: 0.5,
             }),
+            joint_motors: Vec::new(),
         }
     }
 
@@ -312,6 +339,39 @@ mod tests {
         let s1 = power_sample(&tau, &qd, &params(1.0));
         assert_relative_eq!(s1.mechanical_w, 12.0, epsilon = 1e-12); // 6 − min(−6, 0) = 6 + 6
         assert_relative_eq!(s1.total_w().unwrap(), 22.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn each_joint_can_have_its_own_motor() {
+        let a = MotorParams {
+            gear_ratio: 10.0,
+            torque_constant_nm_per_a: 0.1,
+            winding_resistance_ohm: 0.5,
+        };
+        let b = MotorParams {
+            gear_ratio: 5.0,
+            torque_constant_nm_per_a: 0.2,
+            winding_resistance_ohm: 2.0,
+        };
+        let p = PowerParams {
+            joint_motors: vec![a, b],
+            ..PowerParams::default()
+        };
+        assert!(p.is_configured() && p.validate().is_ok());
+        // (2 / (10·0.1))²·0.5 = 2 W and (4 / (5·0.2))²·2 = 32 W
+        let s = power_sample(&[2.0, -4.0], &[3.0, 1.5], &p);
+        assert_relative_eq!(s.winding_w.unwrap(), 34.0, epsilon = 1e-12);
+        // a joint without a motor of its own: not configured, not a smaller sum
+        let s = power_sample(&[2.0, -4.0, 1.0], &[0.0; 3], &p);
+        assert_eq!(s.winding_w, None);
+        let bad = PowerParams {
+            joint_motors: vec![MotorParams {
+                gear_ratio: 0.0,
+                ..a
+            }],
+            ..PowerParams::default()
+        };
+        assert!(bad.validate().is_err());
     }
 
     #[test]

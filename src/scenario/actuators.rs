@@ -274,34 +274,36 @@ pub fn apply(groups: &[ActuatorGroup], model: &mut RobotModel) -> Result<(), Pro
     Ok(())
 }
 
-/// The power meter's motor for the model's joints: `None` when no joint
-/// declares one (not configured); the one motor when every joint declares
-/// the same; an error naming the joints otherwise (the power meter takes one
-/// motor model for all joints).
-pub fn common_motor(model: &RobotModel) -> Result<Option<MotorParams>, ProfileError> {
+/// The power meter's motors for the model's joints: `(None, [])` when no
+/// joint declares one (not configured); `(Some(motor), [])` when every joint
+/// declares the same; `(None, per joint)` when the joints declare different
+/// motors; an error naming the joint when some joints declare a motor and
+/// others none (the winding loss would leave those joints out).
+pub fn power_motors(
+    model: &RobotModel,
+) -> Result<(Option<MotorParams>, Vec<MotorParams>), ProfileError> {
     let motors: Vec<(&str, Option<MotorParams>)> = model
         .actuated_joints()
         .map(|j| (j.name.as_str(), j.actuation.motor))
         .collect();
     let Some(first) = motors.iter().find_map(|(_, m)| *m) else {
-        return Ok(None);
+        return Ok((None, Vec::new()));
     };
-    if let Some((name, m)) = motors.iter().find(|(_, m)| *m != Some(first)) {
-        let what = match m {
-            None => "declares no motor".to_owned(),
-            Some(_) => "declares a different motor".to_owned(),
-        };
+    if let Some((name, _)) = motors.iter().find(|(_, m)| m.is_none()) {
         return Err(error(
             "robot.actuators",
             format!(
-                "joint `{name}` {what}, other joints declare G = {}, k_t = {} N·m/A, R = {} Ω: \
-                 the power meter takes one motor model for every joint; declare the same \
-                 `motor` in every group, or none",
+                "joint `{name}` declares no motor while other joints do (e.g. G = {}, k_t = {} \
+                 N·m/A, R = {} Ω): the winding loss needs a motor for every joint; declare a \
+                 `motor` in every group, or in none",
                 first.gear_ratio, first.torque_constant_nm_per_a, first.winding_resistance_ohm
             ),
         ));
     }
-    Ok(Some(first))
+    if motors.iter().all(|(_, m)| *m == Some(first)) {
+        return Ok((Some(first), Vec::new()));
+    }
+    Ok((None, motors.iter().filter_map(|(_, m)| *m).collect()))
 }
 
 #[cfg(test)]
@@ -354,12 +356,41 @@ mod tests {
         assert_eq!(knee.limits.velocity, 12.0);
         assert_eq!(knee.limits.effort, magnecko::EFFORT_LIMIT_NM);
         // hips declare a motor, knees none: refused, naming a knee
-        let e = common_motor(&model).unwrap_err();
+        let e = power_motors(&model).unwrap_err();
         assert!(
             e.message.contains("`FL_knee` declares no motor"),
             "{}",
             e.message
         );
+    }
+
+    #[test]
+    fn groups_with_different_motors_give_each_joint_its_own() {
+        let mut model = magnecko::model();
+        let motor = |g: f64| GroupMotor {
+            gear_ratio: g,
+            torque_constant_nm_per_a: 0.1,
+            winding_resistance_ohm: 0.2,
+        };
+        let groups = vec![
+            ActuatorGroup {
+                motor: Some(motor(6.0)),
+                ..group(&[".*_hip_.*"])
+            },
+            ActuatorGroup {
+                motor: Some(motor(9.0)),
+                ..group(&[".*_knee"])
+            },
+        ];
+        apply(&groups, &mut model).unwrap();
+        let (common, per_joint) = power_motors(&model).unwrap();
+        assert_eq!(common, None);
+        let names: Vec<&str> = model.actuated_joints().map(|j| j.name.as_str()).collect();
+        assert_eq!(per_joint.len(), names.len());
+        for (name, m) in names.iter().zip(&per_joint) {
+            let g = if name.ends_with("_knee") { 9.0 } else { 6.0 };
+            assert_eq!(m.gear_ratio, g, "{name}");
+        }
     }
 
     #[test]
@@ -443,6 +474,6 @@ mod tests {
             assert_eq!(j.limits.effort, magnecko::EFFORT_LIMIT_NM);
             assert_eq!(j.limits.velocity, magnecko::VELOCITY_LIMIT_RADPS);
         }
-        assert_eq!(common_motor(&model).unwrap(), motor);
+        assert_eq!(power_motors(&model).unwrap(), (motor, Vec::new()));
     }
 }

@@ -132,7 +132,7 @@ pub fn magnecko_profile() -> Vec<ActuatorGroup> {
 
 fn apply_profile(groups: &[ActuatorGroup], model: &mut RobotModel) -> Result<(), ModelBuildError> {
     super::actuators::apply(groups, model).map_err(|e| build_error(e.field, e.message))?;
-    super::actuators::common_motor(model).map_err(|e| build_error(e.field, e.message))?;
+    super::actuators::power_motors(model).map_err(|e| build_error(e.field, e.message))?;
     Ok(())
 }
 

@@ -80,16 +80,16 @@ fn build_error(field: impl Into<String>, message: impl Into<String>) -> SimError
 /// joints' own values (`model`'s `Joint::actuation`: the built-in robot's
 /// profile `assets/profiles/magnecko.toml`, a URDF's `<dynamics>`, the
 /// scenario's `[[robot.actuators]]`), so a joint that none of them gives a
-/// value has zero armature and friction. The power meter's motor is the one
-/// the model's joints declare; without one the winding loss is not
-/// configured (docs/robot-models.md). The PD gains, policy rate and action
+/// value has zero armature and friction. The power meter's motors are the
+/// ones the model's joints declare (one for all, or one per joint); without
+/// them the winding loss is not configured (docs/robot-models.md). The PD gains, policy rate and action
 /// scale come from `[controller]`.
 pub fn robot_joint_params(model: &RobotModel) -> (ActuatorParams, PowerParams) {
+    let (motor, joint_motors) = crate::scenario::actuators::power_motors(model).unwrap_or_default();
     let power = PowerParams {
         eta_recup: 0.0,
-        motor: crate::scenario::actuators::common_motor(model)
-            .ok()
-            .flatten(),
+        motor,
+        joint_motors,
     };
     (ActuatorParams::default(), power)
 }

@@ -542,7 +542,7 @@ impl CoupledSim {
         }
         let sampler = Sampler::new(
             built.closed_loop.decimation() as u64,
-            built.closed_loop.params().power,
+            built.closed_loop.params().power.clone(),
         );
         Ok(CoupledSim {
             closed_loop: built.closed_loop,
@@ -623,7 +623,7 @@ impl CoupledSim {
     /// Keep one sample every `every_steps` physics steps (default: one per
     /// control step; 0: none), see [`Sampler`]; call before the first step.
     pub fn set_sample_every(&mut self, every_steps: u64) {
-        self.coupling.sampler = Sampler::new(every_steps, self.closed_loop.params().power);
+        self.coupling.sampler = Sampler::new(every_steps, self.closed_loop.params().power.clone());
     }
 
     /// The samples taken since the last call, oldest first.

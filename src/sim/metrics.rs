@@ -319,11 +319,21 @@ impl SummaryAccumulator {
             steps: 0,
             joint_power_sum_w: 0.0,
             // not configured (no motor data): no winding loss from the start
-            winding_power_sum_w: sim.closed_loop().params().power.motor.map(|_| 0.0),
+            winding_power_sum_w: sim
+                .closed_loop()
+                .params()
+                .power
+                .is_configured()
+                .then_some(0.0),
             velocity_error_sum: 0.0,
             velocity_error_sq_sum: 0.0,
             settled: SettledSums {
-                power_sum_w: sim.closed_loop().params().power.motor.map(|_| 0.0),
+                power_sum_w: sim
+                    .closed_loop()
+                    .params()
+                    .power
+                    .is_configured()
+                    .then_some(0.0),
                 ..SettledSums::default()
             },
             height_error_sum_m: 0.0,

@@ -71,7 +71,7 @@ pub enum RunnerError {
 }
 
 /// Parameters of the closed loop.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RunnerParams {
     /// Gravity vector for the leg gravity compensation, world frame (m/s²). Default
