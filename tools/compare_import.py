@@ -92,9 +92,14 @@ def main():
     m_mean, m_half, m_sd = interval(mj)
     t_mean, t_half, t_sd = interval(tw)
     ratio = t_mean / m_mean
+    falls = (len(ref["per_seed"]) - len(mj), len(twin) - len(tw))
     print(f"MuJoCo: {m_mean:.4f} ± {m_half:.4f} m/s (95 %, {len(mj)} seeds, sd {m_sd:.4f}); "
           f"twin: {t_mean:.4f} ± {t_half:.4f} m/s ({len(tw)} seeds, sd {t_sd:.4f}); "
           f"twin / MuJoCo = {ratio:.4f} ({100 * (ratio - 1):+.1f} %)")
+    if any(falls):
+        # a fall is a result, not noise: the means above leave those seeds out
+        print(f"FELL: MuJoCo {falls[0]} of {len(ref['per_seed'])} seeds, twin {falls[1]} of "
+              f"{len(twin)} seeds; the means above are over the seeds that did not fall")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"mujoco": ref, "twin": twin, "mujoco_mean_mps": m_mean, "mujoco_ci95_mps": m_half,
