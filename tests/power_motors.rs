@@ -17,8 +17,8 @@ fn each_joints_motor_gives_its_winding_loss() {
     };
     let set = format!(
         "robot.actuators=[{}, {}]",
-        group("hips", ".*_hip_.*", 9.0, 0.15),
-        group("knees", ".*_knee", 6.0, 0.4)
+        group("hips", ".*_hip_.*", 8.0, 0.12),
+        group("knees", ".*_knee", 5.0, 0.4)
     );
     let scenario = Scenario::builtin_with_overrides("magnecko-moon-rig-walk", &[set]).unwrap();
     let r = run_scenario(
@@ -38,7 +38,7 @@ fn each_joints_motor_gives_its_winding_loss() {
             .iter()
             .zip(&knee)
             .map(|(t, k)| {
-                let (g, res) = if *k { (6.0, 0.4) } else { (9.0, 0.15) };
+                let (g, res) = if *k { (5.0, 0.4) } else { (8.0, 0.12) };
                 let i_a = t / (g * 0.1);
                 i_a * i_a * res
             })

@@ -8,16 +8,11 @@ use offload_twin::scenario::Scenario;
 use offload_twin::sim::{RunOptions, run_scenario};
 
 fn walk(velocity_limit_radps: f64) -> offload_twin::sim::RunResult {
-    // the built-in profile's groups, with the velocity limit replaced
-    let group = |name: &str, expr: &str| {
-        format!(
-            "{{ name = \"{name}\", joint_names_expr = [\"{expr}\"], effort_limit_nm = 24.0, \
-             velocity_limit_radps = {velocity_limit_radps:?}, armature_kgm2 = 0.00486, \
-             coulomb_friction_nm = 0.1, viscous_friction_nms_per_rad = 0.02, \
-             motor = {{ gear_ratio = 9.0, torque_constant_nm_per_a = 0.1, winding_resistance_ohm = 0.15 }} }}"
-        )
-    };
-    let set = format!("robot.actuators=[{}]", group("all", ".*"));
+    // one group for every joint that sets only the velocity limit (the rest
+    // as the model gives it)
+    let set = format!(
+        "robot.actuators=[{{ joint_names_expr = [\".*\"], velocity_limit_radps = {velocity_limit_radps:?} }}]"
+    );
     let scenario = Scenario::builtin_with_overrides("magnecko-moon-rig-walk", &[set]).unwrap();
     run_scenario(
         &scenario,
@@ -76,7 +71,7 @@ fn joints_faster_than_their_limit_are_reported_with_their_speed_and_time() {
         json["joint_speed_over_limit"].as_array().map(|a| a.len()),
         Some(over.len())
     );
-    // the built-in limit (20 rad/s) is not reached by this walk
+    // a limit well above the walk's joint speeds is not reached
     let within = walk(20.0);
     assert!(within.summary.joint_speed_over_limit.is_empty());
     let json = serde_json::to_value(&within.summary).unwrap();
