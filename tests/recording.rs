@@ -711,3 +711,36 @@ fn force_arrows_hold_the_mean_of_each_control_period() {
         held_errors.len() - 1
     );
 }
+
+/// Without a rig the camera follows a point without geometry above the base
+/// (`robot/<base>/camera_target`, static), not the base link, which the
+/// viewer would zoom onto.
+#[test]
+fn a_robot_only_run_gives_the_camera_a_target_above_the_base() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("recording-test-ideal-camera");
+    let _ = std::fs::remove_dir_all(&out);
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+        .args([
+            "run",
+            "scenarios/magnecko-moon-ideal-walk.toml",
+            "--duration-s",
+            "0.5",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs");
+    assert!(status.status.success(), "{status:?}");
+    let contents = read_back(&out.join("recording.rrd"));
+    let targets: Vec<&String> = contents
+        .recording
+        .keys()
+        .filter(|e| e.starts_with("/run/robot/") && e.ends_with("/camera_target"))
+        .collect();
+    assert_eq!(targets.len(), 1, "{:?}", contents.recording.keys());
+    // one level below a link of the robot, which moves
+    let link = targets[0].trim_end_matches("/camera_target");
+    assert!(contents.recording.contains_key(link), "{link}");
+    assert!(!contents.recording.keys().any(|e| e.contains("gantry")));
+}

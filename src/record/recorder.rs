@@ -284,6 +284,35 @@ impl Recorder {
         Ok(())
     }
 
+    /// Logs `robot/<link>/camera_target` (below the prefix; `link` is an
+    /// index of [`Recorder::log_robot_geometry`]'s links): a point without
+    /// geometry at `offset_m` in the link's frame, which moves with the link,
+    /// for a camera to follow without zooming to the link's own shapes.
+    /// Returns its entity path below the prefix.
+    pub fn log_link_camera_target(
+        &self,
+        link: usize,
+        offset_m: [f64; 3],
+    ) -> Result<String, RecordError> {
+        let known = self.links.len();
+        let track = self
+            .links
+            .get(link)
+            .ok_or(RecordError::UnknownLink { index: link, known })?;
+        let entity = track.entity.join(&EntityPath::from("camera_target"));
+        self.stream.log_static(
+            entity.clone(),
+            &Transform3D::from_translation(offset_m.map(|x| x as f32)),
+        )?;
+        let full = entity.to_string();
+        let below = full
+            .trim_start_matches('/')
+            .strip_prefix(&format!("{}/", self.prefix_name))
+            .unwrap_or(&full)
+            .to_owned();
+        Ok(below)
+    }
+
     /// Logs the gantry outline (static); its position comes with each step.
     /// Also logs [`CAMERA_TARGET`] below the gantry: a point without geometry
     /// at [`CAMERA_TARGET_HEIGHT_SHARE`] of its height, which moves with it,

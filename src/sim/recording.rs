@@ -74,6 +74,7 @@ impl SimRecorder {
             duration_s: Some(duration_s),
             ..layout(sim)
         };
+        let camera = layout.camera.clone();
         let recorder = match target {
             RecordTarget::None => return Ok(None),
             RecordTarget::File { path, prefix } => {
@@ -91,6 +92,14 @@ impl SimRecorder {
         let mut recorder = recorder;
         let (links, notes) = link_visuals(sim.world().model());
         recorder.log_robot_geometry(&links)?;
+        if sim.rig().is_none()
+            && let Some(camera) = &camera
+        {
+            // follow a point at the look-at height above the base, not the
+            // base link itself (the viewer zooms onto a tracked link's shapes)
+            let base = sim.world().world_from_base().translation.vector;
+            recorder.log_link_camera_target(0, [0.0, 0.0, camera.look_at_world_m[2] - base.z])?;
+        }
         for note in notes {
             recorder.log_event(0.0, EventLevel::Warn, &note)?;
         }
@@ -255,14 +264,21 @@ fn layout(sim: &CoupledSim) -> Layout {
             }
         }
         None => {
+            // Look at the middle of the robot's height from far enough that
+            // both its height and its length fit: a humanoid's head and a
+            // quadruped's whole body (1.6 × the size cut off a G1's head and
+            // filled the view with a Go2's base).
             let model = sim.world().model();
             let base = sim.world().world_from_base().translation.vector;
-            let look_at = [base.x, base.y, 0.5 * base.z];
-            let size_m = robot_size_m(model).max(0.3);
+            let (size_m, top_above_base_m) = robot_extent_m(model);
+            let top_m = (base.z + top_above_base_m + 0.1).max(0.2);
+            let look_at = [base.x, base.y, 0.5 * top_m];
+            let frame_m = size_m.max(top_m).max(0.3);
             Camera {
-                eye_world_m: offset(look_at, [1.6, -2.6, 0.9], 1.6 * size_m),
+                eye_world_m: offset(look_at, [1.6, -2.6, 0.9], 2.2 * frame_m),
                 look_at_world_m: look_at,
-                follow: Some(format!("robot/{}", model.links[0].name)),
+                // logged by `SimRecorder::open` (Recorder::log_link_camera_target)
+                follow: Some(format!("robot/{}/camera_target", model.links[0].name)),
             }
         }
     };
@@ -300,9 +316,9 @@ fn offset(from: [f64; 3], direction: [f64; 3], distance_m: f64) -> [f64; 3] {
     [from[0] + d.x, from[1] + d.y, from[2] + d.z]
 }
 
-/// The robot's extent at its current pose, m: the diagonal of the box around
-/// its link origins.
-fn robot_size_m(model: &RobotModel) -> f64 {
+/// The robot's extent at its default pose, m: the diagonal of the box around
+/// its link origins, and the highest link origin above the base's.
+fn robot_extent_m(model: &RobotModel) -> (f64, f64) {
     let poses = model.link_poses(&model.default_q).unwrap_or_default();
     let (mut lo, mut hi) = (
         Vector3::repeat(f64::INFINITY),
@@ -313,9 +329,9 @@ fn robot_size_m(model: &RobotModel) -> f64 {
         hi = hi.sup(&p.translation.vector);
     }
     if poses.is_empty() {
-        0.0
+        (0.0, 0.0)
     } else {
-        (hi - lo).norm()
+        ((hi - lo).norm(), hi.z.max(0.0))
     }
 }
 
