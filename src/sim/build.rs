@@ -429,7 +429,16 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
             }
             _ => params.spring.rated_total_force_n() / legs.rope_share.max(1e-9),
         };
-        if let Some(w) = gravity_warning(rigged_mass_kg, pull_n, target_gravity_mps2) {
+        if let Some(mut w) = gravity_warning(rigged_mass_kg, pull_n, target_gravity_mps2) {
+            let added_kg = scenario.robot.sim_added_mass_kg;
+            if added_kg > 0.0 {
+                // the paper's way: match the weight, not the gravity
+                w.push_str(&format!(
+                    " (the scenario compensates in the target-gravity simulation instead: \
+                     robot.sim_added_mass_kg = {added_kg} kg, which `gap` adds to its ideal run; \
+                     docs/calibration.md)"
+                ));
+            }
             notes.push(w);
         }
         let (attachment_link, attachment_in_link_m) = attachment_in_model(world.model(), scenario)?;
@@ -479,6 +488,31 @@ pub fn build_sim(scenario: &Scenario) -> Result<BuiltSim, SimError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_gravity_warning_names_the_numbers_and_a_declared_sim_compensation() {
+        // 10 kg with 60 N left: 9.81 − 6 = 3.81 m/s² against 1.62
+        let w = gravity_warning(10.0, 60.0, 1.62).expect("off by more than 5 %");
+        assert!(w.contains("3.81 m/s²") && w.contains("81.9 N"), "{w}");
+        assert!(gravity_warning(10.0, 81.9, 1.62).is_none());
+        // the flagship: the paper's +1.9 kg compensation is named with the warning
+        let scenario = Scenario::builtin("magnecko-moon-rig-walk").unwrap();
+        let built = build_sim(&scenario).unwrap();
+        let note = built
+            .notes
+            .iter()
+            .find(|n| n.contains("off the target"))
+            .expect("the flagship's rig leaves more than the target");
+        assert!(note.contains("robot.sim_added_mass_kg = 1.9 kg"), "{note}");
+        // without the compensation, no mention of it
+        let plain = Scenario::builtin_with_overrides(
+            "magnecko-moon-rig-walk",
+            &["robot.sim_added_mass_kg=0.0".to_owned()],
+        )
+        .unwrap();
+        let built = build_sim(&plain).unwrap();
+        assert!(built.notes.iter().all(|n| !n.contains("sim_added_mass_kg")));
+    }
 
     #[test]
     fn robot_contact_reaches_the_world() {
