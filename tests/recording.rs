@@ -45,6 +45,21 @@ struct Contents {
     blueprints: usize,
 }
 
+/// `offload-twin run SCENARIO --duration-s DURATION` into a fresh folder
+/// named after `name`, which it returns; the run must succeed.
+fn run_binary(name: &str, scenario: &str, duration_s: &str) -> PathBuf {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("recording-test-{name}"));
+    let _ = std::fs::remove_dir_all(&out);
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
+        .args(["run", scenario, "--duration-s", duration_s, "--out"])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs");
+    assert!(status.status.success(), "{status:?}");
+    out
+}
+
 fn out_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("recording-test-{name}.rrd"))
 }
@@ -616,21 +631,7 @@ fn component_rows<C: rerun::Component>(
 /// strobing arrow flips on nearly every one).
 #[test]
 fn force_arrows_hold_the_mean_of_each_control_period() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("recording-test-arrows");
-    let _ = std::fs::remove_dir_all(&out);
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
-        .args([
-            "run",
-            "scenarios/magnecko-moon-rig-walk.toml",
-            "--duration-s",
-            "2",
-            "--out",
-        ])
-        .arg(&out)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs");
-    assert!(status.status.success(), "{status:?}");
+    let out = run_binary("arrows", "scenarios/magnecko-moon-rig-walk.toml", "2");
     // the samples: t, rope tension, offload error (F_req − F_v)
     let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
@@ -717,21 +718,11 @@ fn force_arrows_hold_the_mean_of_each_control_period() {
 /// viewer would zoom onto.
 #[test]
 fn a_robot_only_run_gives_the_camera_a_target_above_the_base() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("recording-test-ideal-camera");
-    let _ = std::fs::remove_dir_all(&out);
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_offload-twin"))
-        .args([
-            "run",
-            "scenarios/magnecko-moon-ideal-walk.toml",
-            "--duration-s",
-            "0.5",
-            "--out",
-        ])
-        .arg(&out)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs");
-    assert!(status.status.success(), "{status:?}");
+    let out = run_binary(
+        "ideal-camera",
+        "scenarios/magnecko-moon-ideal-walk.toml",
+        "0.5",
+    );
     let contents = read_back(&out.join("recording.rrd"));
     let targets: Vec<&String> = contents
         .recording

@@ -490,13 +490,14 @@ where
         }
     }
 
-    /// Every figure's statistics and every constraint at the design
-    /// `values` (its runs are in the cache); empty when a run failed.
+    /// Every figure's statistics, every constraint and, with
+    /// `objective_gap_to_ideal`, the objective's paired differences at the
+    /// design `values` (its runs are in the cache); empty when a run failed.
     #[allow(clippy::type_complexity)]
     fn at_best(
         &self,
         values: &[String],
-    ) -> Result<(Vec<(String, Stats)>, Vec<ConstraintReport>), OptimizeError> {
+    ) -> Result<(Vec<(String, Stats)>, Vec<ConstraintReport>, Option<Stats>), OptimizeError> {
         let study = self.study;
         let jobs = self.candidate_jobs(values);
         let cache = self.cache.lock().map_err(|_| poisoned())?;
@@ -509,7 +510,7 @@ where
             .map(|o| o.as_ref())
             .collect::<Result<Vec<_>, _>>()
         else {
-            return Ok((Vec::new(), Vec::new()));
+            return Ok((Vec::new(), Vec::new(), None));
         };
         let figures = Figure::all()
             .map(|f| {
@@ -541,29 +542,11 @@ where
                 binds: min.is_some_and(near) || max.is_some_and(near),
             });
         }
-        Ok((figures, constraints))
-    }
-
-    /// The paired differences rig − ideal of the objective figure at the
-    /// design `values` (its runs are in the cache); `None` when a run failed.
-    fn objective_differences(
-        &self,
-        values: &[String],
-        ideal: &[f64],
-    ) -> Result<Option<Stats>, OptimizeError> {
-        let jobs = self.candidate_jobs(values);
-        let cache = self.cache.lock().map_err(|_| poisoned())?;
-        let rig: Option<Vec<f64>> = jobs
-            .iter()
-            .map(|j| match cache.get(&key(&j.cells)) {
-                Some(Ok(f)) => Some(f.get(self.study.objective)),
-                _ => None,
-            })
-            .collect();
-        Ok(rig.map(|rig| {
-            let d: Vec<f64> = rig.iter().zip(ideal).map(|(r, i)| r - i).collect();
-            Stats::of(&d)
-        }))
+        let objective_gap = self.objective_ideal.as_ref().map(|(_, ideal)| {
+            let v: Vec<f64> = figs.iter().map(|x| x.get(study.objective)).collect();
+            paired_differences(&v, ideal)
+        });
+        Ok((figures, constraints, objective_gap))
     }
 
     /// The study's statistic (mean or quantile) of replicate values.
@@ -811,13 +794,8 @@ where
         out_dir: out_dir.to_owned(),
     };
     if let Some(best) = report.best_candidate().cloned() {
-        let (figures, constraints) = eval.at_best(&best.values)?;
-        if let Some((_, ideal)) = &eval.objective_ideal
-            && let Some((_, rig)) = figures.iter().find(|(n, _)| n == study.objective.name())
-            && rig.n == ideal.len()
-        {
-            report.best_objective_gap = eval.objective_differences(&best.values, ideal)?;
-        }
+        let (figures, constraints, objective_gap) = eval.at_best(&best.values)?;
+        report.best_objective_gap = objective_gap;
         report.best_figures = figures;
         report.constraints = constraints;
     }
@@ -825,11 +803,16 @@ where
     Ok(report)
 }
 
-/// |mean of d_s| and the half-width of its 95 % interval, d_s = rig_s −
-/// ideal_s paired by seed.
-fn paired_gap(values: &[f64], ideal: &[f64]) -> (f64, f64) {
+/// The statistics of d_s = rig_s − ideal_s, paired by seed.
+fn paired_differences(values: &[f64], ideal: &[f64]) -> Stats {
     let d: Vec<f64> = values.iter().zip(ideal).map(|(r, i)| r - i).collect();
-    let s = Stats::of(&d);
+    Stats::of(&d)
+}
+
+/// |mean of d_s| and the half-width of its 95 % interval
+/// ([`paired_differences`]).
+fn paired_gap(values: &[f64], ideal: &[f64]) -> (f64, f64) {
+    let s = paired_differences(values, ideal);
     (s.mean.abs(), s.ci95_half)
 }
 

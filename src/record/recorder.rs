@@ -288,29 +288,21 @@ impl Recorder {
     /// index of [`Recorder::log_robot_geometry`]'s links): a point without
     /// geometry at `offset_m` in the link's frame, which moves with the link,
     /// for a camera to follow without zooming to the link's own shapes.
-    /// Returns its entity path below the prefix.
     pub fn log_link_camera_target(
         &self,
         link: usize,
         offset_m: [f64; 3],
-    ) -> Result<String, RecordError> {
+    ) -> Result<(), RecordError> {
         let known = self.links.len();
         let track = self
             .links
             .get(link)
             .ok_or(RecordError::UnknownLink { index: link, known })?;
-        let entity = track.entity.join(&EntityPath::from("camera_target"));
         self.stream.log_static(
-            entity.clone(),
+            track.entity.join(&EntityPath::from("camera_target")),
             &Transform3D::from_translation(offset_m.map(|x| x as f32)),
         )?;
-        let full = entity.to_string();
-        let below = full
-            .trim_start_matches('/')
-            .strip_prefix(&format!("{}/", self.prefix_name))
-            .unwrap_or(&full)
-            .to_owned();
-        Ok(below)
+        Ok(())
     }
 
     /// Logs the gantry outline (static); its position comes with each step.
